@@ -1,1 +1,22 @@
+//! The transport layer of the cell: the only crate that knows how contract types
+//! map onto iceoryx2 services. Processes ask for ports by meaning
+//! (`frame_publisher`, `health_subscriber`), never by string.
 
+mod cell_node;
+mod error;
+mod health_reporter;
+mod node_hygiene;
+mod service_listing;
+mod shm_budget;
+
+pub use cell_node::{
+    CellNode, ControlListener, ControlNotifier, FramePublisher, FrameSubscriber, HealthPublisher,
+    HealthSubscriber, StatusPublisher, StatusSubscriber,
+};
+pub use error::IpcError;
+pub use health_reporter::{HealthCounters, HealthReporter};
+pub use node_hygiene::{cleanup_dead_nodes, list_cell_nodes, NodeEntry, NodeLiveness};
+pub use service_listing::{list_cell_services, ServiceEntry};
+pub use shm_budget::{check_shared_memory, shared_memory_free_bytes, SHM_DIR};
+
+pub use iceoryx2;

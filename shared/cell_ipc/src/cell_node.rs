@@ -1,0 +1,265 @@
+use core::fmt::Debug;
+
+use cell_contract::{
+    qos::ServiceQos, FrameHeader, HealthMessage, ServiceNames, SupervisorStatus,
+    CONTRACT_VERSION, CONTRACT_VERSION_ATTRIBUTE, FRAME_PAYLOAD_ALIGNMENT,
+};
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
+use iceoryx2::service::builder::publish_subscribe::{
+    PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
+};
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
+
+use crate::IpcError;
+
+pub type FramePublisher = Publisher<ipc::Service, [u8], FrameHeader>;
+pub type FrameSubscriber = Subscriber<ipc::Service, [u8], FrameHeader>;
+pub type HealthPublisher = Publisher<ipc::Service, HealthMessage, ()>;
+pub type HealthSubscriber = Subscriber<ipc::Service, HealthMessage, ()>;
+pub type StatusPublisher = Publisher<ipc::Service, SupervisorStatus, ()>;
+pub type StatusSubscriber = Subscriber<ipc::Service, SupervisorStatus, ()>;
+pub type ControlNotifier = Notifier<ipc::Service>;
+pub type ControlListener = Listener<ipc::Service>;
+
+/// One process's membership in a cell: its iceoryx2 node and the cell's names.
+pub struct CellNode {
+    node: Node<ipc::Service>,
+    names: ServiceNames,
+}
+
+impl CellNode {
+    /// Creates the node `<cell>/<process>`. SIGINT/SIGTERM make `Node::wait` and
+    /// WaitSet runs return, which is how every process shuts down cleanly.
+    pub fn create(cell: &str, process: &str) -> Result<Self, IpcError> {
+        let names = ServiceNames::new(cell)
+            .map_err(|reason| IpcError::InvalidName { name: cell.into(), reason })?;
+        let node_name = names.node(process);
+        let name: NodeName = node_name.as_str().try_into().map_err(|e| IpcError::InvalidName {
+            name: node_name.clone(),
+            reason: format!("{e:?}"),
+        })?;
+        let node = NodeBuilder::new()
+            .name(&name)
+            .create::<ipc::Service>()
+            .map_err(|e| IpcError::Node { node: node_name, reason: format!("{e:?}") })?;
+        Ok(Self { node, names })
+    }
+
+    pub fn node(&self) -> &Node<ipc::Service> {
+        &self.node
+    }
+
+    pub fn names(&self) -> &ServiceNames {
+        &self.names
+    }
+
+    /// The camera frame service: `[u8]` payload (RGB then depth) with a
+    /// [`FrameHeader`] user header, 64-byte aligned so depth reads as `&[f32]`.
+    pub fn frame_service(
+        &self,
+        qos: &ServiceQos,
+    ) -> Result<PubSubFactory<ipc::Service, [u8], FrameHeader>, IpcError> {
+        let name = self.names.camera_frame();
+        let alignment = Alignment::new(FRAME_PAYLOAD_ALIGNMENT).expect("64 is a power of two");
+        let builder = self
+            .node
+            .service_builder(&service_name(&name)?)
+            .publish_subscribe::<[u8]>()
+            .user_header::<FrameHeader>()
+            .payload_alignment(alignment);
+        let builder = apply_qos(builder, qos);
+        builder
+            .open_or_create_with_attributes(&contract_verifier())
+            .map_err(|e| open_error(&name, e))
+    }
+
+    pub fn frame_publisher(&self, qos: &ServiceQos, max_payload_bytes: usize) -> Result<FramePublisher, IpcError> {
+        let name = self.names.camera_frame();
+        self.frame_service(qos)?
+            .publisher_builder()
+            .initial_max_slice_len(max_payload_bytes)
+            .allocation_strategy(AllocationStrategy::Static)
+            .max_loaned_samples(qos.publisher_max_loans)
+            .create()
+            .map_err(|e| port_error(&name, "create publisher", e))
+    }
+
+    pub fn frame_subscriber(&self, qos: &ServiceQos) -> Result<FrameSubscriber, IpcError> {
+        let name = self.names.camera_frame();
+        self.frame_service(qos)?
+            .subscriber_builder()
+            .buffer_size(qos.subscriber_buffer)
+            .create()
+            .map_err(|e| port_error(&name, "create subscriber", e))
+    }
+
+    fn fixed_service<T: Debug + ZeroCopySend>(
+        &self,
+        name: &str,
+        qos: &ServiceQos,
+    ) -> Result<PubSubFactory<ipc::Service, T, ()>, IpcError> {
+        let builder = self.node.service_builder(&service_name(name)?).publish_subscribe::<T>();
+        apply_qos(builder, qos)
+            .open_or_create_with_attributes(&contract_verifier())
+            .map_err(|e| open_error(name, e))
+    }
+
+    pub fn health_publisher(&self, qos: &ServiceQos) -> Result<HealthPublisher, IpcError> {
+        let name = self.names.health();
+        self.fixed_service::<HealthMessage>(&name, qos)?
+            .publisher_builder()
+            .max_loaned_samples(qos.publisher_max_loans)
+            .create()
+            .map_err(|e| port_error(&name, "create publisher", e))
+    }
+
+    pub fn health_subscriber(&self, qos: &ServiceQos) -> Result<HealthSubscriber, IpcError> {
+        let name = self.names.health();
+        self.fixed_service::<HealthMessage>(&name, qos)?
+            .subscriber_builder()
+            .buffer_size(qos.subscriber_buffer)
+            .create()
+            .map_err(|e| port_error(&name, "create subscriber", e))
+    }
+
+    pub fn status_publisher(&self) -> Result<StatusPublisher, IpcError> {
+        let name = self.names.supervisor_status();
+        let qos = ServiceQos::latest_value(4);
+        self.fixed_service::<SupervisorStatus>(&name, &qos)?
+            .publisher_builder()
+            .max_loaned_samples(qos.publisher_max_loans)
+            .create()
+            .map_err(|e| port_error(&name, "create publisher", e))
+    }
+
+    pub fn status_subscriber(&self) -> Result<StatusSubscriber, IpcError> {
+        let name = self.names.supervisor_status();
+        let qos = ServiceQos::latest_value(4);
+        self.fixed_service::<SupervisorStatus>(&name, &qos)?
+            .subscriber_builder()
+            .buffer_size(qos.subscriber_buffer)
+            .create()
+            .map_err(|e| port_error(&name, "create subscriber", e))
+    }
+
+    /// Event service named like the pub-sub service it signals (iceoryx2 keys
+    /// services by name and pattern, so both coexist).
+    fn event_service(
+        &self,
+        name: &str,
+    ) -> Result<iceoryx2::service::port_factory::event::PortFactory<ipc::Service>, IpcError> {
+        self.node
+            .service_builder(&service_name(name)?)
+            .event()
+            .max_notifiers(16)
+            .max_listeners(8)
+            .open_or_create_with_attributes(&contract_verifier())
+            .map_err(|e| IpcError::Service {
+                service: name.into(),
+                operation: "open event service",
+                reason: format!("{e:?}"),
+            })
+    }
+
+    pub fn notifier(&self, service: &str) -> Result<Notifier<ipc::Service>, IpcError> {
+        self.event_service(service)?
+            .notifier_builder()
+            .create()
+            .map_err(|e| port_error(service, "create notifier", e))
+    }
+
+    pub fn listener(&self, service: &str) -> Result<Listener<ipc::Service>, IpcError> {
+        self.event_service(service)?
+            .listener_builder()
+            .create()
+            .map_err(|e| port_error(service, "create listener", e))
+    }
+}
+
+impl CellNode {
+    /// Publisher and subscriber counts of one of this cell's publish-subscribe
+    /// services; `None` when it does not exist (or is of a type this binary does
+    /// not know).
+    pub fn port_counts(&self, service: &str) -> Option<(usize, usize)> {
+        fn counts<P: Debug + IceoryxSend + ?Sized, H: Debug + ZeroCopySend>(
+            f: PubSubFactory<ipc::Service, P, H>,
+        ) -> (usize, usize) {
+            let d = f.dynamic_config();
+            (d.number_of_publishers(), d.number_of_subscribers())
+        }
+        let name = service_name(service).ok()?;
+        let builder = self.node.service_builder(&name);
+        if service == self.names.camera_frame() {
+            builder.publish_subscribe::<[u8]>().user_header::<FrameHeader>().open().ok().map(counts)
+        } else if service == self.names.health() {
+            builder.publish_subscribe::<HealthMessage>().open().ok().map(counts)
+        } else if service == self.names.supervisor_status() {
+            builder.publish_subscribe::<SupervisorStatus>().open().ok().map(counts)
+        } else {
+            None
+        }
+    }
+}
+
+fn service_name(name: &str) -> Result<ServiceName, IpcError> {
+    name.try_into()
+        .map_err(|e| IpcError::InvalidName { name: name.into(), reason: format!("{e:?}") })
+}
+
+fn contract_verifier() -> AttributeVerifier {
+    let key = AttributeKey::try_from(CONTRACT_VERSION_ATTRIBUTE).expect("short constant key");
+    let value = AttributeValue::try_from(CONTRACT_VERSION.to_string().as_str())
+        .expect("short numeric value");
+    AttributeVerifier::new()
+        .require(&key, &value)
+        .expect("a single attribute fits")
+}
+
+fn apply_qos<P: Debug + IceoryxSend + ?Sized, H: Debug + ZeroCopySend>(
+    builder: iceoryx2::service::builder::publish_subscribe::Builder<P, H, ipc::Service>,
+    qos: &ServiceQos,
+) -> iceoryx2::service::builder::publish_subscribe::Builder<P, H, ipc::Service> {
+    builder
+        .max_publishers(qos.max_publishers)
+        .max_subscribers(qos.max_subscribers)
+        .max_nodes(qos.max_nodes)
+        .subscriber_max_buffer_size(qos.subscriber_buffer)
+        .subscriber_max_borrowed_samples(qos.subscriber_max_borrowed)
+        .history_size(qos.history)
+        .enable_safe_overflow(qos.safe_overflow)
+}
+
+fn open_error(service: &str, e: PublishSubscribeOpenOrCreateError) -> IpcError {
+    use PublishSubscribeOpenError as O;
+    let service = service.to_owned();
+    match e {
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(open) => match open {
+            O::IncompatibleAttributes => IpcError::ContractMismatch {
+                service,
+                attribute: CONTRACT_VERSION_ATTRIBUTE,
+                expected: CONTRACT_VERSION,
+            },
+            O::IncompatibleTypes => IpcError::IncompatibleTypes { service },
+            O::DoesNotSupportRequestedMinBufferSize
+            | O::DoesNotSupportRequestedMinHistorySize
+            | O::DoesNotSupportRequestedMinSubscriberBorrowedSamples
+            | O::DoesNotSupportRequestedAmountOfPublishers
+            | O::DoesNotSupportRequestedAmountOfSubscribers
+            | O::DoesNotSupportRequestedAmountOfNodes
+            | O::IncompatibleOverflowBehavior => {
+                IpcError::QosMismatch { service, detail: format!("{open:?}") }
+            }
+            other => IpcError::Service { service, operation: "open", reason: format!("{other:?}") },
+        },
+        other => IpcError::Service { service, operation: "open or create", reason: format!("{other:?}") },
+    }
+}
+
+fn port_error(service: &str, operation: &'static str, e: impl Debug) -> IpcError {
+    IpcError::Service { service: service.into(), operation, reason: format!("{e:?}") }
+}
