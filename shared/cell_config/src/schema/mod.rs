@@ -1,0 +1,61 @@
+//! The typed schema of `rt_config/cell.toml`: plain data, one struct per TOML table.
+//!
+//! Every struct denies unknown fields, so a misspelt key is an error instead of a
+//! silently ignored setting. Ranges and cross-field rules are checked afterwards by
+//! [`crate::validate`]; a `CellConfig` returned by the loader has passed both.
+
+mod arms;
+mod camera;
+mod pose;
+mod process;
+mod qos;
+mod supervisor;
+
+pub use arms::{ArmConfig, ArmsConfig, HoldingConfig};
+pub use camera::{CameraConfig, CameraSource, Intrinsics, ReplayConfig};
+pub use pose::Pose;
+pub use process::ProcessConfig;
+pub use qos::{FrameQos, HealthQos, QosConfig};
+pub use supervisor::SupervisorConfig;
+
+use serde::{Deserialize, Serialize};
+
+/// The whole cell description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellConfig {
+    pub cell: CellSection,
+    pub camera: CameraConfig,
+    pub arms: ArmsConfig,
+    pub holding: HoldingConfig,
+    pub qos: QosConfig,
+    pub supervisor: SupervisorConfig,
+    /// The process graph, in start order (`[[process]]` tables).
+    #[serde(rename = "process")]
+    pub processes: Vec<ProcessConfig>,
+}
+
+/// `[cell]`: identity of the cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellSection {
+    /// `[A-Za-z0-9_-]`, 1..=32 characters; the prefix of every iceoryx2 service name.
+    pub name: String,
+}
+
+impl CellConfig {
+    /// Full iceoryx2 service name for a service suffix, e.g. `cell/camera/frame`.
+    pub fn service_name(&self, suffix: &str) -> String {
+        format!("{}/{}", self.cell.name, suffix)
+    }
+
+    /// The process with this name, if any.
+    pub fn process(&self, name: &str) -> Option<&ProcessConfig> {
+        self.processes.iter().find(|p| p.name == name)
+    }
+
+    /// The enabled processes, in start order.
+    pub fn enabled_processes(&self) -> impl Iterator<Item = &ProcessConfig> {
+        self.processes.iter().filter(|p| p.enabled)
+    }
+}

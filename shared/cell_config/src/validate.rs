@@ -1,0 +1,497 @@
+//! Semantic validation of a deserialized [`CellConfig`]: ranges, units and the
+//! cross-field rules of the cell. Produces [`Violation`]s that name the key path; the
+//! loader turns them into [`crate::ConfigError`]s with file and line.
+//!
+//! All rules are checked; nothing stops at the first problem.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Display;
+
+use crate::fr3::{FR3_Q_LOWER, FR3_Q_UPPER};
+use crate::schema::{CellConfig, Pose, ProcessConfig};
+use crate::services::{is_known_service, FRAME_SERVICE, HEALTH_SERVICE, KNOWN_SERVICES};
+
+/// Services provided by the supervisor side of the cell itself, so that a `[[process]]`
+/// may subscribe to them without another `[[process]]` publishing them.
+pub const SUPERVISOR_SERVICES: &[&str] = &["supervisor/status", "supervisor/control"];
+
+/// Allowed distance between the two arm bases, metres.
+pub const ARM_BASE_DISTANCE_M: (f64, f64) = (0.5, 1.5);
+
+/// One broken rule.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Violation {
+    /// Key path, e.g. `camera.rate_hz`, `holding.q_default[3]`, `process[1].name`.
+    pub key: String,
+    /// Complete message, starting with the key path.
+    pub message: String,
+}
+
+/// Checks every rule and returns all violations (empty = valid).
+pub fn validate(config: &CellConfig) -> Vec<Violation> {
+    let mut c = Checker::default();
+    cell(&mut c, config);
+    camera(&mut c, config);
+    arms(&mut c, config);
+    holding(&mut c, config);
+    qos(&mut c, config);
+    supervisor(&mut c, config);
+    processes(&mut c, config);
+    c.out
+}
+
+#[derive(Default)]
+struct Checker {
+    out: Vec<Violation>,
+}
+
+impl Checker {
+    fn push(&mut self, key: impl Into<String>, message: impl Into<String>) {
+        self.out.push(Violation {
+            key: key.into(),
+            message: message.into(),
+        });
+    }
+
+    /// `key = value: expected lo..=hi (what)`.
+    fn range_f(&mut self, key: &str, v: f64, lo: f64, hi: f64, what: &str) {
+        if !(lo..=hi).contains(&v) {
+            self.push(key, format!("{key} = {v}: expected {lo}..={hi} ({what})"));
+        }
+    }
+
+    fn range_i(&mut self, key: &str, v: impl Into<i128>, lo: i128, hi: i128, what: &str) {
+        let v = v.into();
+        if !(lo..=hi).contains(&v) {
+            self.push(key, format!("{key} = {v}: expected {lo}..={hi} ({what})"));
+        }
+    }
+}
+
+fn quoted(s: &str) -> String {
+    format!("{s:?}")
+}
+
+fn fmt_floats(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn list<T: Display>(items: impl IntoIterator<Item = T>) -> String {
+    items
+        .into_iter()
+        .map(|s| s.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn cell(c: &mut Checker, cfg: &CellConfig) {
+    let name = &cfg.cell.name;
+    let ok_chars = name
+        .chars()
+        .all(|ch| ch.is_ascii_alphanumeric() || ch == '_' || ch == '-');
+    let len = name.chars().count();
+    if !ok_chars || !(1..=32).contains(&len) {
+        c.push(
+            "cell.name",
+            format!(
+                "cell.name = {}: expected 1..=32 characters from [A-Za-z0-9_-] (it prefixes every iceoryx2 service name)",
+                quoted(name)
+            ),
+        );
+    }
+}
+
+fn camera(c: &mut Checker, cfg: &CellConfig) {
+    let cam = &cfg.camera;
+    c.range_f(
+        "camera.rate_hz",
+        cam.rate_hz,
+        0.1,
+        120.0,
+        "frames per second",
+    );
+    c.range_i("camera.width", cam.width, 16, 4096, "pixels");
+    c.range_i("camera.height", cam.height, 16, 4096, "pixels");
+
+    let r = &cam.replay;
+    if r.dir.as_os_str().is_empty() {
+        c.push(
+            "camera.replay.dir",
+            "camera.replay.dir = \"\": expected a non-empty directory path (relative to this file's directory)",
+        );
+    }
+    c.range_i(
+        "camera.replay.cache_mb",
+        r.cache_mb,
+        0,
+        16384,
+        "MiB for decoded frames",
+    );
+    c.range_f(
+        "camera.replay.fallback_depth_m",
+        r.fallback_depth_m,
+        0.2,
+        10.0,
+        "metres",
+    );
+
+    let k = &cam.intrinsics;
+    for (name, v) in [("fx", k.fx), ("fy", k.fy)] {
+        if !(v.is_finite() && v > 0.0) {
+            c.push(
+                format!("camera.intrinsics.{name}"),
+                format!("camera.intrinsics.{name} = {v}: expected a finite value > 0 (pixels)"),
+            );
+        }
+    }
+    for (name, v, limit, limit_key) in [
+        ("cx", k.cx, cam.width, "camera.width"),
+        ("cy", k.cy, cam.height, "camera.height"),
+    ] {
+        if !(v >= 0.0 && v < f64::from(limit)) {
+            c.push(
+                format!("camera.intrinsics.{name}"),
+                format!(
+                    "camera.intrinsics.{name} = {v}: expected 0..{limit} (pixels, inside {limit_key} = {limit})"
+                ),
+            );
+        }
+    }
+    pose(c, "camera.pose_in_world", &cam.pose_in_world);
+}
+
+fn pose(c: &mut Checker, key: &str, p: &Pose) {
+    for (i, v) in p.position.iter().enumerate() {
+        if !(v.is_finite() && v.abs() <= 10.0) {
+            c.push(
+                format!("{key}.position[{i}]"),
+                format!("{key}.position[{i}] = {v}: expected a finite value in -10..=10 (metres)"),
+            );
+        }
+    }
+    let two_pi = 2.0 * std::f64::consts::PI;
+    for (i, v) in p.euler_xyz.iter().enumerate() {
+        if !(v.is_finite() && v.abs() <= two_pi) {
+            let axis = ["roll", "pitch", "yaw"][i];
+            c.push(
+                format!("{key}.euler_xyz[{i}]"),
+                format!(
+                    "{key}.euler_xyz[{i}] = {v}: expected a finite angle in -2*pi..=2*pi (radians, {axis})"
+                ),
+            );
+        }
+    }
+}
+
+fn arms(c: &mut Checker, cfg: &CellConfig) {
+    let (l, r) = (&cfg.arms.left.base, &cfg.arms.right.base);
+    pose(c, "arms.left.base", l);
+    pose(c, "arms.right.base", r);
+    let finite = |p: &Pose| p.position.iter().all(|v| v.is_finite());
+    if finite(l) && finite(r) {
+        let d = l.distance_to(r);
+        let (lo, hi) = ARM_BASE_DISTANCE_M;
+        if !(lo..=hi).contains(&d) {
+            c.push(
+                "arms.right.base.position",
+                format!(
+                    "arms.right.base.position = {}: distance to arms.left.base.position = {} is {:.3} m; expected {lo}..={hi} m (the arm bases are about 0.9 m apart in this cell)",
+                    fmt_floats(&r.position),
+                    fmt_floats(&l.position),
+                    d
+                ),
+            );
+        }
+    }
+}
+
+fn holding(c: &mut Checker, cfg: &CellConfig) {
+    for (name, q) in cfg.holding.in_order() {
+        for (j, v) in q.iter().enumerate() {
+            let (lo, hi) = (FR3_Q_LOWER[j], FR3_Q_UPPER[j]);
+            let key = format!("holding.{name}[{j}]");
+            let which = if v.is_nan() {
+                "is not a number".to_string()
+            } else if *v < lo {
+                format!("is below its lower limit {lo} rad")
+            } else if *v > hi {
+                format!("is above its upper limit {hi} rad")
+            } else {
+                continue;
+            };
+            c.push(
+                key.clone(),
+                format!(
+                    "{key} = {v}: FR3 joint {} (index {j}) {which}; expected {lo}..={hi} (radians)",
+                    j + 1
+                ),
+            );
+        }
+    }
+}
+
+fn qos(c: &mut Checker, cfg: &CellConfig) {
+    let q = &cfg.qos;
+    c.range_i(
+        "qos.frame.max_subscribers",
+        q.frame.max_subscribers,
+        1,
+        16,
+        "subscribers",
+    );
+    c.range_i(
+        "qos.frame.subscriber_buffer",
+        q.frame.subscriber_buffer,
+        1,
+        8,
+        "frames per subscriber",
+    );
+    c.range_i(
+        "qos.health.max_publishers",
+        q.health.max_publishers,
+        2,
+        64,
+        "publishers",
+    );
+    c.range_i(
+        "qos.health.max_subscribers",
+        q.health.max_subscribers,
+        1,
+        16,
+        "subscribers",
+    );
+    c.range_i(
+        "qos.health.subscriber_buffer",
+        q.health.subscriber_buffer,
+        1,
+        1024,
+        "messages per subscriber",
+    );
+}
+
+fn supervisor(c: &mut Checker, cfg: &CellConfig) {
+    let s = &cfg.supervisor;
+    c.range_i("supervisor.tick_ms", s.tick_ms, 5, 1000, "milliseconds");
+    c.range_i(
+        "supervisor.heartbeat_period_ms",
+        s.heartbeat_period_ms,
+        10,
+        5000,
+        "milliseconds",
+    );
+    if s.heartbeat_timeout_ms > 60_000 {
+        c.push(
+            "supervisor.heartbeat_timeout_ms",
+            format!(
+                "supervisor.heartbeat_timeout_ms = {}: expected <= 60000 (milliseconds)",
+                s.heartbeat_timeout_ms
+            ),
+        );
+    }
+    let min_timeout = u128::from(s.heartbeat_period_ms) * 3;
+    if u128::from(s.heartbeat_timeout_ms) < min_timeout {
+        c.push(
+            "supervisor.heartbeat_timeout_ms",
+            format!(
+                "supervisor.heartbeat_timeout_ms = {}: must be >= 3 * supervisor.heartbeat_period_ms = {min_timeout} (a process may miss two heartbeats before it counts as hung)",
+                s.heartbeat_timeout_ms
+            ),
+        );
+    }
+    c.range_i(
+        "supervisor.restart_backoff_initial_ms",
+        s.restart_backoff_initial_ms,
+        10,
+        60_000,
+        "milliseconds",
+    );
+    if s.restart_backoff_max_ms > 600_000 {
+        c.push(
+            "supervisor.restart_backoff_max_ms",
+            format!(
+                "supervisor.restart_backoff_max_ms = {}: expected <= 600000 (milliseconds)",
+                s.restart_backoff_max_ms
+            ),
+        );
+    }
+    if s.restart_backoff_max_ms < s.restart_backoff_initial_ms {
+        c.push(
+            "supervisor.restart_backoff_max_ms",
+            format!(
+                "supervisor.restart_backoff_max_ms = {}: must be >= supervisor.restart_backoff_initial_ms = {}",
+                s.restart_backoff_max_ms, s.restart_backoff_initial_ms
+            ),
+        );
+    }
+    c.range_i(
+        "supervisor.stable_after_ms",
+        s.stable_after_ms,
+        100,
+        3_600_000,
+        "milliseconds",
+    );
+    c.range_i(
+        "supervisor.shutdown_grace_ms",
+        s.shutdown_grace_ms,
+        100,
+        60_000,
+        "milliseconds",
+    );
+}
+
+fn processes(c: &mut Checker, cfg: &CellConfig) {
+    if !cfg.processes.iter().any(|p| p.enabled) {
+        c.push(
+            "process",
+            "process: at least one [[process]] must be enabled (`enabled = true`)",
+        );
+    }
+
+    let mut first_by_name: BTreeMap<&str, usize> = BTreeMap::new();
+    for (i, p) in cfg.processes.iter().enumerate() {
+        let key = format!("process[{i}]");
+        process_fields(c, &key, p);
+        if let Some(first) = first_by_name.get(p.name.as_str()) {
+            c.push(
+                format!("{key}.name"),
+                format!(
+                    "{key}.name = {}: duplicate process name (already used by process[{first}]); names must be unique",
+                    quoted(&p.name)
+                ),
+            );
+        } else {
+            first_by_name.insert(&p.name, i);
+        }
+    }
+
+    // The graph: every subscription of an enabled process needs an enabled publisher.
+    let published: BTreeSet<&str> = cfg
+        .enabled_processes()
+        .flat_map(|p| p.publishes.iter().map(String::as_str))
+        .chain(SUPERVISOR_SERVICES.iter().copied())
+        .collect();
+    for (i, p) in cfg.processes.iter().enumerate().filter(|(_, p)| p.enabled) {
+        for (j, s) in p.subscribes.iter().enumerate() {
+            if is_known_service(s) && !published.contains(s.as_str()) {
+                c.push(
+                    format!("process[{i}].subscribes[{j}]"),
+                    format!(
+                        "process[{i}].subscribes[{j}] = {}: process `{}` subscribes to `{s}` but no enabled process publishes it",
+                        quoted(s),
+                        p.name
+                    ),
+                );
+            }
+        }
+    }
+
+    // Capacity of the services whose QoS this file sets.
+    let frame_subs: Vec<&str> = cfg
+        .enabled_processes()
+        .filter(|p| p.subscribes_service(FRAME_SERVICE))
+        .map(|p| p.name.as_str())
+        .collect();
+    let max_subs = cfg.qos.frame.max_subscribers;
+    if frame_subs.len() > max_subs as usize {
+        c.push(
+            "qos.frame.max_subscribers",
+            format!(
+                "qos.frame.max_subscribers = {max_subs}: {} enabled processes subscribe to `{FRAME_SERVICE}` ({}); expected >= {}",
+                frame_subs.len(),
+                list(&frame_subs),
+                frame_subs.len()
+            ),
+        );
+    }
+    let health_pubs: Vec<&str> = cfg
+        .enabled_processes()
+        .filter(|p| p.publishes_service(HEALTH_SERVICE))
+        .map(|p| p.name.as_str())
+        .collect();
+    let max_pubs = cfg.qos.health.max_publishers;
+    if health_pubs.len() > max_pubs as usize {
+        c.push(
+            "qos.health.max_publishers",
+            format!(
+                "qos.health.max_publishers = {max_pubs}: {} enabled processes publish `{HEALTH_SERVICE}` ({}); expected >= {}",
+                health_pubs.len(),
+                list(&health_pubs),
+                health_pubs.len()
+            ),
+        );
+    }
+}
+
+fn process_fields(c: &mut Checker, key: &str, p: &ProcessConfig) {
+    if p.name.is_empty()
+        || !p
+            .name
+            .chars()
+            .all(|ch| ch.is_ascii_lowercase() || ch == '_')
+    {
+        c.push(
+            format!("{key}.name"),
+            format!(
+                "{key}.name = {}: expected one or more characters from [a-z_]",
+                quoted(&p.name)
+            ),
+        );
+    }
+    if p.binary.trim().is_empty() || p.binary.trim() != p.binary || p.binary.contains('\0') {
+        c.push(
+            format!("{key}.binary"),
+            format!(
+                "{key}.binary = {}: expected a non-empty executable name without surrounding whitespace",
+                quoted(&p.binary)
+            ),
+        );
+    }
+    for (j, a) in p.args.iter().enumerate() {
+        if a.contains('\0') {
+            c.push(
+                format!("{key}.args[{j}]"),
+                format!(
+                    "{key}.args[{j}] = {}: an argument cannot contain a NUL character",
+                    quoted(a)
+                ),
+            );
+        }
+    }
+    let mut seen_cpus = BTreeSet::new();
+    for (j, cpu) in p.cpu_affinity.iter().enumerate() {
+        let k = format!("{key}.cpu_affinity[{j}]");
+        if *cpu > 1023 {
+            c.push(
+                k.clone(),
+                format!("{k} = {cpu}: expected a CPU index in 0..=1023"),
+            );
+        }
+        if !seen_cpus.insert(*cpu) {
+            c.push(k.clone(), format!("{k} = {cpu}: CPU listed twice"));
+        }
+    }
+    c.range_i(&format!("{key}.nice"), p.nice, -20, 19, "niceness");
+
+    for (field, services) in [("publishes", &p.publishes), ("subscribes", &p.subscribes)] {
+        let mut seen = BTreeSet::new();
+        for (j, s) in services.iter().enumerate() {
+            let k = format!("{key}.{field}[{j}]");
+            if !is_known_service(s) {
+                c.push(
+                    k.clone(),
+                    format!(
+                        "{k} = {}: unknown service; expected one of: {}",
+                        quoted(s),
+                        list(KNOWN_SERVICES.iter().map(|s| quoted(s)))
+                    ),
+                );
+            } else if !seen.insert(s.as_str()) {
+                c.push(
+                    k.clone(),
+                    format!("{k} = {}: service listed twice", quoted(s)),
+                );
+            }
+        }
+    }
+}
