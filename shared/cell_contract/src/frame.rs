@@ -211,6 +211,14 @@ impl FrameHeader {
     }
 }
 
+/// iceoryx2 initialises user headers of loaned samples with `Default`; an empty
+/// 0x0 frame never validates, so an unfilled header cannot pass for a frame.
+impl Default for FrameHeader {
+    fn default() -> Self {
+        Self::for_layout(FrameLayout::new(0, 0), MessageHeader::new(0, 0))
+    }
+}
+
 /// A validated frame borrowed straight from shared memory.
 pub struct FrameView<'a> {
     pub header: &'a FrameHeader,

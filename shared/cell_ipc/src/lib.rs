@@ -4,6 +4,7 @@
 
 mod cell_node;
 mod error;
+mod frame_io;
 mod health_reporter;
 mod node_hygiene;
 mod service_listing;
@@ -14,6 +15,7 @@ pub use cell_node::{
     HealthSubscriber, StatusPublisher, StatusSubscriber,
 };
 pub use error::IpcError;
+pub use frame_io::{drain_frames, publish_frame};
 pub use health_reporter::{HealthCounters, HealthReporter};
 pub use node_hygiene::{cleanup_dead_nodes, list_cell_nodes, NodeEntry, NodeLiveness};
 pub use service_listing::{list_cell_services, ServiceEntry};

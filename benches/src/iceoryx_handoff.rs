@@ -1,0 +1,181 @@
+//! Frame hand-off through iceoryx2, the way the cell's camera and consumers do it:
+//! the publisher loans a sample in shared memory, writes header and payload in place,
+//! stamps, sends and notifies; the subscriber sleeps on the event listener, receives
+//! and validates. Latency = subscriber holds the validated [`FrameView`] minus the
+//! stamp taken just before `send()`.
+//!
+//! The subscriber creates the service through `cell_ipc` (contract QoS, alignment and
+//! version attribute); the publisher opens it afterwards. The publisher goes through
+//! [`crate::frame_publisher_shim`] because `FrameHeader` lacks the `Default` that
+//! iceoryx2's loan API requires (see there).
+
+use std::mem::MaybeUninit;
+use std::path::Path;
+use std::time::Duration;
+
+use anyhow::{anyhow, bail, Result};
+use cell_contract::clock::monotonic_ns;
+use cell_contract::{FrameLayout, FrameView, ServiceQos};
+use cell_ipc::{check_shared_memory, CellNode, SHM_DIR};
+
+use crate::frame_content::{fill_payload, frame_header, payload_matches};
+use crate::frame_publisher_shim::{open_frame_publisher, LoanableFrameHeader, LoanableFramePublisher};
+use crate::pacing::Pacer;
+use crate::protocol::ChildReport;
+
+/// One subscriber (the child), the contract's frame QoS with a buffer of 2.
+pub const QOS: ServiceQos = ServiceQos::frame(1, 2);
+
+/// Shared memory the publisher will map for `payload_bytes` frames, with a margin
+/// for iceoryx2's management data.
+pub fn shared_memory_needed(payload_bytes: usize) -> u64 {
+    (QOS.shared_memory_bytes(payload_bytes) as u64) * 5 / 4 + (16 << 20)
+}
+
+/// Publisher-side cost of each message, in nanoseconds (parallel vectors).
+#[derive(Debug, Clone, Default)]
+pub struct PublisherTimings {
+    pub sequences: Vec<u64>,
+    pub send_ns: Vec<u64>,
+    pub notify_ns: Vec<u64>,
+}
+
+impl PublisherTimings {
+    fn measured(&self, values: &[u64], warmup: u64) -> Vec<u64> {
+        self.sequences.iter().zip(values).filter(|(s, _)| **s >= warmup).map(|(_, v)| *v).collect()
+    }
+
+    pub fn send_after_warmup(&self, warmup: u64) -> Vec<u64> {
+        self.measured(&self.send_ns, warmup)
+    }
+
+    pub fn notify_after_warmup(&self, warmup: u64) -> Vec<u64> {
+        self.measured(&self.notify_ns, warmup)
+    }
+}
+
+/// Fails with an actionable message when /dev/shm cannot hold the publisher's
+/// samples (iceoryx2 itself would die with a bus error or an opaque failure).
+pub fn check_shared_memory_for(layout: &FrameLayout) -> Result<()> {
+    let len = layout.payload_len();
+    check_shared_memory(
+        Path::new(SHM_DIR),
+        shared_memory_needed(len),
+        &format!("frame_handoff: iceoryx2 frame service for {len}-byte frames"),
+    )?;
+    Ok(())
+}
+
+/// The publisher side, opened once the subscriber child has created the service.
+pub struct IceoryxPublisher {
+    _node: CellNode,
+    publisher: LoanableFramePublisher,
+    notifier: cell_ipc::ControlNotifier,
+    layout: FrameLayout,
+}
+
+impl IceoryxPublisher {
+    pub fn open(cell: &str, layout: FrameLayout) -> Result<Self> {
+        check_shared_memory_for(&layout)?;
+        let node = CellNode::create(cell, "handoff_pub")?;
+        let publisher = open_frame_publisher(&node, &QOS, layout.payload_len())?;
+        let notifier = node.notifier(&node.names().camera_frame())?;
+        Ok(Self { _node: node, publisher, notifier, layout })
+    }
+
+    /// Publishes sequences `0..count`, one per pacer slot. Returns how long
+    /// `send()` and `notify()` took on the publisher for each message.
+    pub fn publish(&self, count: u64, pacer: &mut Pacer<'_>) -> Result<PublisherTimings> {
+        let len = self.layout.payload_len();
+        let mut timings = PublisherTimings::default();
+        for sequence in 0..count {
+            pacer.wait()?;
+            let mut sample = self
+                .publisher
+                .loan_slice_uninit(len)
+                .map_err(|e| anyhow!("loaning a {len}-byte frame: {e:?}"))?;
+            {
+                let payload: &mut [MaybeUninit<u8>] = sample.payload_mut();
+                // SAFETY: MaybeUninit<u8> has u8's layout; iceoryx2 payload memory is
+                // mapped shared memory whose pages are always initialised (zero or a
+                // previous frame), and fill_payload overwrites every byte anyway.
+                let payload: &mut [u8] = unsafe { &mut *(payload as *mut [MaybeUninit<u8>] as *mut [u8]) };
+                fill_payload(&self.layout, payload, sequence);
+            }
+            // SAFETY: every payload byte was written above.
+            let mut sample = unsafe { sample.assume_init() };
+            *sample.user_header_mut() = LoanableFrameHeader(frame_header(self.layout, sequence));
+            let stamp = monotonic_ns();
+            sample.user_header_mut().0.header.stamp_monotonic_ns = stamp;
+            let delivered = sample.send().map_err(|e| anyhow!("sending frame {sequence}: {e:?}"))?;
+            let sent = monotonic_ns();
+            self.notifier.notify().map_err(|e| anyhow!("notifying frame {sequence}: {e:?}"))?;
+            let notified = monotonic_ns();
+            if delivered == 0 {
+                bail!("frame {sequence} reached no subscriber (did the child exit?)");
+            }
+            timings.sequences.push(sequence);
+            timings.send_ns.push(sent - stamp);
+            timings.notify_ns.push(notified - sent);
+        }
+        Ok(timings)
+    }
+}
+
+/// The subscriber side (in the child). `ready` is called once the ports exist.
+pub fn subscribe(cell: &str, layout: FrameLayout, count: u64, idle_timeout: Duration, ready: impl FnOnce()) -> Result<ChildReport> {
+    let node = CellNode::create(cell, "handoff_sub")?;
+    let subscriber = node.frame_subscriber(&QOS)?;
+    let listener = node.listener(&node.names().camera_frame())?;
+    ready();
+
+    let mut report = ChildReport {
+        transport: "iceoryx2".into(),
+        expected: count,
+        stop_reason: "complete".into(),
+        ..Default::default()
+    };
+    let received = |r: &ChildReport| r.sequences.len() as u64 + r.rejected;
+    while received(&report) < count {
+        let woken = listener.timed_wait(|_| {}, idle_timeout);
+        let woken_at = monotonic_ns();
+        let mut got_any = false;
+        loop {
+            let sample = subscriber.receive().map_err(|e| anyhow!("receiving a frame: {e:?}"))?;
+            let Some(sample) = sample else { break };
+            got_any = true;
+            match FrameView::new(sample.user_header(), sample.payload()) {
+                Ok(view) => {
+                    let now = monotonic_ns();
+                    report.latencies_ns.push(view.header.header.age_ns(now));
+                    report.woken_ns.push(view.header.header.age_ns(woken_at));
+                    report.sequences.push(view.header.header.sequence);
+                    if view.header.layout() != layout || !payload_matches(&view) {
+                        report.content_mismatches += 1;
+                    }
+                }
+                Err(e) => {
+                    report.rejected += 1;
+                    report.first_rejection.get_or_insert_with(|| e.to_string());
+                }
+            }
+        }
+        match woken {
+            Err(e) => {
+                report.stop_reason = format!("listener wait failed: {e:?}");
+                break;
+            }
+            // No event and no frame within the idle timeout. (An event whose frame an
+            // earlier wake-up already drained is not a timeout.)
+            Ok(0) if !got_any => {
+                report.stop_reason = format!("no frame for {idle_timeout:?}");
+                break;
+            }
+            Ok(_) => {}
+        }
+    }
+    drop(subscriber);
+    drop(listener);
+    drop(node);
+    Ok(report)
+}

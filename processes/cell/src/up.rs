@@ -1,0 +1,176 @@
+//! `cell up`: the supervisor. It owns no robot logic: it starts the processes of
+//! the configured graph, restarts what dies or hangs, cleans up after dead
+//! iceoryx2 nodes and publishes the process table for `cell status`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use cell_config::LoadedConfig;
+use cell_contract::{qos::ServiceQos, SupervisorControl};
+use cell_ipc::iceoryx2::prelude::*;
+use cell_ipc::{cleanup_dead_nodes, list_cell_nodes, CellNode, NodeLiveness};
+use cell_process::{systemd, ProcessArgs};
+use cell_supervisor::{ProcessSpec, ProcessTable, SupervisionEvent, SupervisionTimings};
+
+use crate::live_view::LiveView;
+
+pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(
+        sim,
+        "this build has only simulated arms: run `cell up --sim` (the FR3 FCI backend is a later capability)"
+    );
+    let (loaded, cell) = args.load().map_err(anyhow::Error::msg)?;
+    let node = CellNode::create(&cell, "supervisor")?;
+    let names = node.names().clone();
+    let supervisor_node = names.node("supervisor");
+    let others = list_cell_nodes(&supervisor_node)
+        .into_iter()
+        .filter(|n| n.name == supervisor_node && n.liveness == NodeLiveness::Alive && n.pid != Some(std::process::id() as i32))
+        .count();
+    anyhow::ensure!(others == 0, "a supervisor of cell `{cell}` is already running (`cell down --name {cell}` stops it)");
+    let cleaned = cleanup_dead_nodes(&names.prefix());
+    if cleaned > 0 {
+        tracing::info!(cleaned, "removed dead nodes left by an earlier run");
+    }
+
+    let config = &loaded.config;
+    let health_qos = ServiceQos::health(
+        config.qos.health.max_publishers as usize,
+        config.qos.health.max_subscribers as usize,
+        config.qos.health.subscriber_buffer as usize,
+    );
+    let health = node.health_subscriber(&health_qos)?;
+    let status_publisher = node.status_publisher()?;
+    let control = node.listener(&names.supervisor_control())?;
+
+    let mut table = ProcessTable::new(process_specs(&loaded, args, &cell)?, timings(&loaded)).map_err(anyhow::Error::msg)?;
+    let waitset = WaitSetBuilder::new().create::<ipc::Service>().context("creating the waitset")?;
+    let tick = waitset.attach_interval(config.supervisor.tick())?;
+    let control_event = waitset.attach_notification(&control)?;
+    let started = Instant::now();
+    let mut view = (!quiet).then(LiveView::new);
+    tracing::info!(cell, processes = table.processes().len(), "cell up");
+    systemd::ready();
+
+    let mut shutdown_requested = false;
+    let on_event = |id: WaitSetAttachmentId<ipc::Service>| {
+        if id.has_event_from(&control_event) {
+            let _ = control.try_wait(|event| {
+                if event.id == EventId::new(SupervisorControl::Shutdown as usize) {
+                    shutdown_requested = true;
+                }
+            });
+            if shutdown_requested {
+                tracing::info!("shutdown requested (cell down)");
+                return CallbackProgression::Stop;
+            }
+        }
+        if id.has_event_from(&tick) {
+            let now = Instant::now();
+            loop {
+                match health.receive() {
+                    Ok(Some(sample)) => {
+                        let message = *sample.payload();
+                        if message.header.validate().is_ok() {
+                            table.on_health(&message, now);
+                        }
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        tracing::warn!(error = ?e, "health receive failed");
+                        break;
+                    }
+                }
+            }
+            for event in table.poll(now) {
+                log_event(&event);
+                if matches!(event, SupervisionEvent::Exited { .. }) {
+                    // Before the restart, so the new instance never meets stale ports.
+                    cleanup_dead_nodes(&names.prefix());
+                }
+            }
+            let status = table.status(std::process::id(), started.elapsed(), now);
+            if let Err(e) = status_publisher.send_copy(status) {
+                tracing::warn!(error = ?e, "status publish failed");
+            }
+            if let Some(view) = view.as_mut() {
+                view.update(&status, now);
+            }
+            systemd::watchdog();
+        }
+        CallbackProgression::Continue
+    };
+    let result = waitset.wait_and_process(on_event);
+    tracing::info!("stopping the cell ({result:?})");
+    systemd::stopping();
+    table.shutdown();
+    cleanup_dead_nodes(&names.prefix());
+    tracing::info!("cell down");
+    Ok(ExitCode::SUCCESS)
+}
+
+fn timings(loaded: &LoadedConfig) -> SupervisionTimings {
+    let s = &loaded.config.supervisor;
+    SupervisionTimings {
+        heartbeat_timeout: s.heartbeat_timeout(),
+        // Start-up loads configs, maps shared memory and opens data: allow more
+        // than one heartbeat period, but not so much that a stuck start goes unseen.
+        startup_timeout: s.heartbeat_timeout() * 5,
+        backoff_initial: s.restart_backoff_initial(),
+        backoff_max: s.restart_backoff_max(),
+        stable_after: s.stable_after(),
+        shutdown_grace: Duration::from_millis(s.shutdown_grace_ms),
+    }
+}
+
+fn process_specs(loaded: &LoadedConfig, args: &ProcessArgs, cell: &str) -> anyhow::Result<Vec<ProcessSpec>> {
+    let child_args = args.to_child_args(cell);
+    loaded
+        .config
+        .enabled_processes()
+        .map(|p| {
+            let mut process_args = child_args.clone();
+            process_args.extend(p.args.iter().cloned());
+            Ok(ProcessSpec {
+                name: p.name.clone(),
+                program: find_binary(&p.binary)?,
+                args: process_args,
+                cpu_affinity: p.cpu_affinity.iter().map(|&c| c as usize).collect(),
+                nice: p.nice,
+            })
+        })
+        .collect()
+}
+
+/// Process binaries are installed next to `cell` (cargo's target dir, or
+/// /usr/local/bin); PATH is the fallback.
+fn find_binary(name: &str) -> anyhow::Result<PathBuf> {
+    let beside = std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent().map(|dir| dir.join(name)))
+        .filter(|p| p.is_file());
+    let on_path = || {
+        std::env::var_os("PATH")
+            .and_then(|paths| std::env::split_paths(&paths).map(|d| d.join(name)).find(|p| p.is_file()))
+    };
+    beside.or_else(on_path).with_context(|| {
+        format!("process binary `{name}` not found next to the `cell` executable nor on PATH (build the workspace: cargo build --release)")
+    })
+}
+
+fn log_event(event: &SupervisionEvent) {
+    match event {
+        SupervisionEvent::Started { name, pid } => tracing::info!(process = %name, pid, "started"),
+        SupervisionEvent::Exited { name, pid, reason, restart_in } => {
+            tracing::warn!(process = %name, pid, %reason, restart_in_ms = restart_in.as_millis() as u64, "process exited; restarting")
+        }
+        SupervisionEvent::Hung { name, pid, silent_for } => {
+            tracing::warn!(process = %name, pid, silent_ms = silent_for.as_millis() as u64, "no heartbeat: killing the hung process")
+        }
+        SupervisionEvent::SpawnFailed { name, error, restart_in } => {
+            tracing::error!(process = %name, %error, retry_in_ms = restart_in.as_millis() as u64, "could not start")
+        }
+    }
+}
