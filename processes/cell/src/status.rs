@@ -12,12 +12,12 @@ pub fn run(cell: &str, as_json: bool) -> anyhow::Result<ExitCode> {
     // supervisor answers at once; the wait covers a supervisor that is starting.
     let start = Instant::now();
     let status: SupervisorStatus = loop {
-        if let Some(sample) = subscriber.receive().map_err(|e| anyhow::anyhow!("{e:?}"))? {
-            let mut latest = *sample.payload();
-            while let Some(s) = subscriber.receive().map_err(|e| anyhow::anyhow!("{e:?}"))? {
-                latest = *s.payload();
-            }
-            break latest;
+        let mut latest = None;
+        while let Some(sample) = subscriber.receive().map_err(|e| anyhow::anyhow!("{e:?}"))? {
+            latest = Some(*sample.payload());
+        }
+        if let Some(status) = latest {
+            break status;
         }
         anyhow::ensure!(
             start.elapsed() < Duration::from_millis(1500),
