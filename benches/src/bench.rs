@@ -9,7 +9,7 @@ use anyhow::{bail, Context, Result};
 use cell_ipc::CellNode;
 
 use crate::child_process::ChildProcess;
-use crate::iceoryx_handoff::{check_shared_memory_for, IceoryxPublisher};
+use crate::iceoryx_handoff::IceoryxPublisher;
 use crate::pacing::Pacer;
 use crate::protocol::{ChildArgs, ChildReport};
 use crate::uds_handoff::UdsPublisher;
@@ -106,11 +106,10 @@ pub fn run_case(ctx: &RunContext, config: &HandoffConfig, case: &SizeCase, trans
     let mut publisher_side = None;
     let report = match transport {
         Transport::Iceoryx2 => {
-            check_shared_memory_for(&case.layout).with_context(what)?;
+            let publisher = IceoryxPublisher::create(&cell, case.layout).with_context(what)?;
             args.cell = Some(cell.clone());
             let mut child = ChildProcess::spawn(&config.child_exe, &args.to_args())?;
             child.expect_ready(START_TIMEOUT).with_context(what)?;
-            let publisher = IceoryxPublisher::open(&cell, case.layout).with_context(what)?;
             let mut pacer = Pacer::new(&ctx.node, config.period);
             let timings = publisher.publish(total, &mut pacer).with_context(what)?;
             let report = child.expect_report(report_timeout).with_context(what)?;

@@ -2,12 +2,8 @@
 //! the publisher loans a sample in shared memory, writes header and payload in place,
 //! stamps, sends and notifies; the subscriber sleeps on the event listener, receives
 //! and validates. Latency = subscriber holds the validated [`FrameView`] minus the
-//! stamp taken just before `send()`.
-//!
-//! The subscriber creates the service through `cell_ipc` (contract QoS, alignment and
-//! version attribute); the publisher opens it afterwards. The publisher goes through
-//! [`crate::frame_publisher_shim`] because `FrameHeader` lacks the `Default` that
-//! iceoryx2's loan API requires (see there).
+//! stamp taken just before `send()`. Both sides use the cell's own ports
+//! (`cell_ipc::CellNode`), so service, QoS, alignment and validation are the cell's.
 
 use std::mem::MaybeUninit;
 use std::path::Path;
@@ -15,11 +11,10 @@ use std::time::Duration;
 
 use anyhow::{anyhow, bail, Result};
 use cell_contract::clock::monotonic_ns;
-use cell_contract::{FrameLayout, FrameView, ServiceQos};
-use cell_ipc::{check_shared_memory, CellNode, SHM_DIR};
+use cell_contract::{FrameLayout, ServiceQos};
+use cell_ipc::{check_shared_memory, drain_frames, CellNode, SHM_DIR};
 
 use crate::frame_content::{fill_payload, frame_header, payload_matches};
-use crate::frame_publisher_shim::{open_frame_publisher, LoanableFrameHeader, LoanableFramePublisher};
 use crate::pacing::Pacer;
 use crate::protocol::ChildReport;
 
@@ -66,19 +61,19 @@ pub fn check_shared_memory_for(layout: &FrameLayout) -> Result<()> {
     Ok(())
 }
 
-/// The publisher side, opened once the subscriber child has created the service.
+/// The publisher side, created before the child starts so the child finds the service.
 pub struct IceoryxPublisher {
     _node: CellNode,
-    publisher: LoanableFramePublisher,
+    publisher: cell_ipc::FramePublisher,
     notifier: cell_ipc::ControlNotifier,
     layout: FrameLayout,
 }
 
 impl IceoryxPublisher {
-    pub fn open(cell: &str, layout: FrameLayout) -> Result<Self> {
+    pub fn create(cell: &str, layout: FrameLayout) -> Result<Self> {
         check_shared_memory_for(&layout)?;
         let node = CellNode::create(cell, "handoff_pub")?;
-        let publisher = open_frame_publisher(&node, &QOS, layout.payload_len())?;
+        let publisher = node.frame_publisher(&QOS, layout.payload_len())?;
         let notifier = node.notifier(&node.names().camera_frame())?;
         Ok(Self { _node: node, publisher, notifier, layout })
     }
@@ -104,9 +99,9 @@ impl IceoryxPublisher {
             }
             // SAFETY: every payload byte was written above.
             let mut sample = unsafe { sample.assume_init() };
-            *sample.user_header_mut() = LoanableFrameHeader(frame_header(self.layout, sequence));
+            *sample.user_header_mut() = frame_header(self.layout, sequence);
             let stamp = monotonic_ns();
-            sample.user_header_mut().0.header.stamp_monotonic_ns = stamp;
+            sample.user_header_mut().header.stamp_monotonic_ns = stamp;
             let delivered = sample.send().map_err(|e| anyhow!("sending frame {sequence}: {e:?}"))?;
             let sent = monotonic_ns();
             self.notifier.notify().map_err(|e| anyhow!("notifying frame {sequence}: {e:?}"))?;
@@ -139,27 +134,24 @@ pub fn subscribe(cell: &str, layout: FrameLayout, count: u64, idle_timeout: Dura
     while received(&report) < count {
         let woken = listener.timed_wait(|_| {}, idle_timeout);
         let woken_at = monotonic_ns();
-        let mut got_any = false;
-        loop {
-            let sample = subscriber.receive().map_err(|e| anyhow!("receiving a frame: {e:?}"))?;
-            let Some(sample) = sample else { break };
-            got_any = true;
-            match FrameView::new(sample.user_header(), sample.payload()) {
-                Ok(view) => {
-                    let now = monotonic_ns();
-                    report.latencies_ns.push(view.header.header.age_ns(now));
-                    report.woken_ns.push(view.header.header.age_ns(woken_at));
-                    report.sequences.push(view.header.header.sequence);
-                    if view.header.layout() != layout || !payload_matches(&view) {
-                        report.content_mismatches += 1;
-                    }
+        // The cell consumers' receive path: every pending frame, validated.
+        let drained = drain_frames(
+            &subscriber,
+            |view| {
+                let now = monotonic_ns();
+                report.latencies_ns.push(view.header.header.age_ns(now));
+                report.woken_ns.push(view.header.header.age_ns(woken_at));
+                report.sequences.push(view.header.header.sequence);
+                if view.header.layout() != layout || !payload_matches(view) {
+                    report.content_mismatches += 1;
                 }
-                Err(e) => {
-                    report.rejected += 1;
-                    report.first_rejection.get_or_insert_with(|| e.to_string());
-                }
-            }
-        }
+            },
+            |e| {
+                report.rejected += 1;
+                report.first_rejection.get_or_insert_with(|| e.to_string());
+            },
+        )?;
+        let got_any = drained > 0;
         match woken {
             Err(e) => {
                 report.stop_reason = format!("listener wait failed: {e:?}");

@@ -12,7 +12,6 @@ pub mod cases;
 pub mod child_main;
 pub mod child_process;
 pub mod frame_content;
-pub mod frame_publisher_shim;
 pub mod iceoryx_handoff;
 pub mod machine;
 pub mod output;
