@@ -15,7 +15,8 @@ pub struct AlignedBuffer {
 impl AlignedBuffer {
     /// `len` bytes, 64-byte aligned, all written (prefaulted).
     pub fn new(len: usize) -> Self {
-        let mut lines = vec![Line([0; FRAME_PAYLOAD_ALIGNMENT]); len.div_ceil(FRAME_PAYLOAD_ALIGNMENT)];
+        let mut lines =
+            vec![Line([0; FRAME_PAYLOAD_ALIGNMENT]); len.div_ceil(FRAME_PAYLOAD_ALIGNMENT)];
         // `vec![zeroed]` may come from calloc's untouched zero pages: write them.
         bytemuck::cast_slice_mut::<Line, u8>(&mut lines).fill(0xa5);
         Self { lines, len }

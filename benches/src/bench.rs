@@ -74,17 +74,31 @@ impl RunContext {
     pub fn new() -> Result<Self> {
         let run = RUN_COUNTER.fetch_add(1, Ordering::Relaxed);
         let base = format!("bench{}n{run}", std::process::id());
-        let node = CellNode::create(&base, "handoff_main").context("creating the benchmark's iceoryx2 node")?;
-        Ok(Self { node, base, cases: AtomicUsize::new(0) })
+        let node = CellNode::create(&base, "handoff_main")
+            .context("creating the benchmark's iceoryx2 node")?;
+        Ok(Self {
+            node,
+            base,
+            cases: AtomicUsize::new(0),
+        })
     }
 
     /// A cell name no other case, run or process uses: `bench<pid>n<run>c<case>`.
     fn unique_cell(&self) -> String {
-        format!("{}c{}", self.base, self.cases.fetch_add(1, Ordering::Relaxed))
+        format!(
+            "{}c{}",
+            self.base,
+            self.cases.fetch_add(1, Ordering::Relaxed)
+        )
     }
 }
 
-pub fn run_case(ctx: &RunContext, config: &HandoffConfig, case: &SizeCase, transport: Transport) -> Result<CaseResult> {
+pub fn run_case(
+    ctx: &RunContext,
+    config: &HandoffConfig,
+    case: &SizeCase,
+    transport: Transport,
+) -> Result<CaseResult> {
     if config.messages == 0 {
         bail!("at least one measured message is needed");
     }
@@ -101,7 +115,13 @@ pub fn run_case(ctx: &RunContext, config: &HandoffConfig, case: &SizeCase, trans
         idle_timeout_ms: idle.as_millis() as u64,
     };
     let report_timeout = idle + Duration::from_secs(10);
-    let what = || format!("{} ({} bytes) over {transport}", case.label, case.payload_bytes());
+    let what = || {
+        format!(
+            "{} ({} bytes) over {transport}",
+            case.label,
+            case.payload_bytes()
+        )
+    };
 
     let mut publisher_side = None;
     let report = match transport {
@@ -124,10 +144,14 @@ pub fn run_case(ctx: &RunContext, config: &HandoffConfig, case: &SizeCase, trans
             let mut publisher = UdsPublisher::bind(&cell, case.layout).with_context(what)?;
             args.socket = Some(publisher.socket_path().to_owned());
             let mut child = ChildProcess::spawn(&config.child_exe, &args.to_args())?;
-            let mut stream = publisher.accept(&mut child, START_TIMEOUT).with_context(what)?;
+            let mut stream = publisher
+                .accept(&mut child, START_TIMEOUT)
+                .with_context(what)?;
             child.expect_ready(START_TIMEOUT).with_context(what)?;
             let mut pacer = Pacer::new(&ctx.node, config.period);
-            publisher.publish(&mut stream, total, &mut pacer).with_context(what)?;
+            publisher
+                .publish(&mut stream, total, &mut pacer)
+                .with_context(what)?;
             let report = child.expect_report(report_timeout).with_context(what)?;
             child.finish(EXIT_TIMEOUT).with_context(what)?;
             report
@@ -138,5 +162,12 @@ pub fn run_case(ctx: &RunContext, config: &HandoffConfig, case: &SizeCase, trans
         .with_context(|| format!("{}: no measured messages", what()))?;
     let woken = Summary::from_ns(&report.measured_woken_ns(config.warmup))
         .with_context(|| format!("{}: no measured messages", what()))?;
-    Ok(CaseResult { case: *case, transport, report, summary, woken, publisher_side })
+    Ok(CaseResult {
+        case: *case,
+        transport,
+        report,
+        summary,
+        woken,
+        publisher_side,
+    })
 }

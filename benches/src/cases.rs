@@ -24,7 +24,12 @@ pub enum SizeName {
 }
 
 impl SizeName {
-    pub const ALL: [SizeName; 4] = [SizeName::OneMb, SizeName::FiveMb, SizeName::TwentyMb, SizeName::Zed2k];
+    pub const ALL: [SizeName; 4] = [
+        SizeName::OneMb,
+        SizeName::FiveMb,
+        SizeName::TwentyMb,
+        SizeName::Zed2k,
+    ];
 }
 
 /// One payload size to measure.
@@ -43,7 +48,11 @@ impl SizeCase {
             SizeName::TwentyMb => ("20 MB", layout_near(20_000_000, SYNTHETIC_WIDTH)?),
             SizeName::Zed2k => ("ZED2i 2K", FrameLayout::new(2208, 1242)),
         };
-        Ok(Self { name, label, layout })
+        Ok(Self {
+            name,
+            label,
+            layout,
+        })
     }
 
     pub fn payload_bytes(&self) -> usize {
@@ -83,10 +92,18 @@ mod tests {
 
     #[test]
     fn synthetic_layouts_are_within_tolerance() {
-        for (name, target) in [(SizeName::OneMb, 1_000_000), (SizeName::FiveMb, 5_000_000), (SizeName::TwentyMb, 20_000_000)] {
+        for (name, target) in [
+            (SizeName::OneMb, 1_000_000),
+            (SizeName::FiveMb, 5_000_000),
+            (SizeName::TwentyMb, 20_000_000),
+        ] {
             let case = SizeCase::new(name).unwrap();
             let err = case.payload_bytes().abs_diff(target) as f64 / target as f64;
-            assert!(err <= SIZE_TOLERANCE, "{name:?}: {} bytes", case.payload_bytes());
+            assert!(
+                err <= SIZE_TOLERANCE,
+                "{name:?}: {} bytes",
+                case.payload_bytes()
+            );
             assert_eq!(case.layout.width, SYNTHETIC_WIDTH);
         }
     }
@@ -94,7 +111,10 @@ mod tests {
     #[test]
     fn zed_case_is_the_real_camera_frame() {
         let case = SizeCase::new(SizeName::Zed2k).unwrap();
-        assert_eq!(case.payload_bytes(), FrameLayout::new(2208, 1242).payload_len());
+        assert_eq!(
+            case.payload_bytes(),
+            FrameLayout::new(2208, 1242).payload_len()
+        );
         assert!((19_000_000..19_500_000).contains(&case.payload_bytes()));
     }
 

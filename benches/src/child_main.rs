@@ -11,7 +11,11 @@ use crate::{iceoryx_handoff, uds_handoff, Transport};
 
 pub fn run_child(args: &ChildArgs) -> Result<()> {
     if !(1..=8192).contains(&args.width) || !(1..=8192).contains(&args.height) {
-        bail!("frame size {}x{} is outside 1..=8192", args.width, args.height);
+        bail!(
+            "frame size {}x{} is outside 1..=8192",
+            args.width,
+            args.height
+        );
     }
     let layout = FrameLayout::new(args.width, args.height);
     let idle = Duration::from_millis(args.idle_timeout_ms);
@@ -22,11 +26,17 @@ pub fn run_child(args: &ChildArgs) -> Result<()> {
     };
     let report = match args.transport {
         Transport::Iceoryx2 => {
-            let cell = args.cell.as_deref().context("--cell is required for iceoryx2")?;
+            let cell = args
+                .cell
+                .as_deref()
+                .context("--cell is required for iceoryx2")?;
             iceoryx_handoff::subscribe(cell, layout, args.count, idle, ready)?
         }
         Transport::Uds => {
-            let socket = args.socket.as_deref().context("--socket is required for uds")?;
+            let socket = args
+                .socket
+                .as_deref()
+                .context("--socket is required for uds")?;
             uds_handoff::subscribe(socket, layout, args.count, idle, ready)?
         }
     };

@@ -38,20 +38,29 @@ impl ChildProcess {
                 }
             }
         });
-        Ok(Self { child, lines, finished: false })
+        Ok(Self {
+            child,
+            lines,
+            finished: false,
+        })
     }
 
     /// `Ok(Some(status))` once the child has exited.
     pub fn exited(&mut self) -> Result<Option<ExitStatus>> {
-        self.child.try_wait().context("polling the subscriber child")
+        self.child
+            .try_wait()
+            .context("polling the subscriber child")
     }
 
     pub fn expect_ready(&mut self, timeout: Duration) -> Result<()> {
-        self.next_matching(timeout, "be ready", |l| (l == READY_LINE).then_some(())).map(|_| ())
+        self.next_matching(timeout, "be ready", |l| (l == READY_LINE).then_some(()))
+            .map(|_| ())
     }
 
     pub fn expect_report(&mut self, timeout: Duration) -> Result<ChildReport> {
-        let json = self.next_matching(timeout, "report", |l| l.strip_prefix(REPORT_PREFIX).map(str::to_owned))?;
+        let json = self.next_matching(timeout, "report", |l| {
+            l.strip_prefix(REPORT_PREFIX).map(str::to_owned)
+        })?;
         serde_json::from_str(&json).context("parsing the subscriber child's report")
     }
 
@@ -73,7 +82,12 @@ impl ChildProcess {
         }
     }
 
-    fn next_matching<T>(&mut self, timeout: Duration, what: &str, mut parse: impl FnMut(&str) -> Option<T>) -> Result<T> {
+    fn next_matching<T>(
+        &mut self,
+        timeout: Duration,
+        what: &str,
+        mut parse: impl FnMut(&str) -> Option<T>,
+    ) -> Result<T> {
         let deadline = Instant::now() + timeout;
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
@@ -87,7 +101,10 @@ impl ChildProcess {
                     bail!("subscriber child did not {what} within {timeout:?}")
                 }
                 Err(RecvTimeoutError::Disconnected) => {
-                    let status = self.child.wait().context("waiting for the subscriber child")?;
+                    let status = self
+                        .child
+                        .wait()
+                        .context("waiting for the subscriber child")?;
                     self.finished = true;
                     return Err(anyhow!(
                         "subscriber child exited ({status}) before it could {what} (its error, if any, is on stderr above)"

@@ -3,7 +3,9 @@
 //! stale, torn or mixed-up frame is detected.
 
 use cell_contract::clock::monotonic_ns;
-use cell_contract::{split_payload_mut, CameraIntrinsics, FrameHeader, FrameLayout, FrameView, MessageHeader};
+use cell_contract::{
+    split_payload_mut, CameraIntrinsics, FrameHeader, FrameLayout, FrameView, MessageHeader,
+};
 
 /// A header that passes [`FrameHeader::validate`] for `layout`, stamped now
 /// (the hand-off stamp is written again just before sending).
@@ -41,9 +43,10 @@ pub fn fill_payload(layout: &FrameLayout, payload: &mut [u8], sequence: u64) {
 pub fn payload_matches(view: &FrameView<'_>) -> bool {
     let sequence = view.header.header.sequence;
     let (rgb, depth) = (rgb_value(sequence), depth_value(sequence));
-    let rgb_ok = view.rgb.iter().step_by(4096).all(|&b| b == rgb) && view.rgb.last().is_none_or(|&b| b == rgb);
-    let depth_ok =
-        view.depth.iter().step_by(1024).all(|&d| d == depth) && view.depth.last().is_none_or(|&d| d == depth);
+    let rgb_ok = view.rgb.iter().step_by(4096).all(|&b| b == rgb)
+        && view.rgb.last().is_none_or(|&b| b == rgb);
+    let depth_ok = view.depth.iter().step_by(1024).all(|&d| d == depth)
+        && view.depth.last().is_none_or(|&d| d == depth);
     rgb_ok && depth_ok
 }
 

@@ -37,7 +37,12 @@ pub struct PublisherTimings {
 
 impl PublisherTimings {
     fn measured(&self, values: &[u64], warmup: u64) -> Vec<u64> {
-        self.sequences.iter().zip(values).filter(|(s, _)| **s >= warmup).map(|(_, v)| *v).collect()
+        self.sequences
+            .iter()
+            .zip(values)
+            .filter(|(s, _)| **s >= warmup)
+            .map(|(_, v)| *v)
+            .collect()
     }
 
     pub fn send_after_warmup(&self, warmup: u64) -> Vec<u64> {
@@ -75,7 +80,12 @@ impl IceoryxPublisher {
         let node = CellNode::create(cell, "handoff_pub")?;
         let publisher = node.frame_publisher(&QOS, layout.payload_len())?;
         let notifier = node.notifier(&node.names().camera_frame())?;
-        Ok(Self { _node: node, publisher, notifier, layout })
+        Ok(Self {
+            _node: node,
+            publisher,
+            notifier,
+            layout,
+        })
     }
 
     /// Publishes sequences `0..count`, one per pacer slot. Returns how long
@@ -94,7 +104,8 @@ impl IceoryxPublisher {
                 // SAFETY: MaybeUninit<u8> has u8's layout; iceoryx2 payload memory is
                 // mapped shared memory whose pages are always initialised (zero or a
                 // previous frame), and fill_payload overwrites every byte anyway.
-                let payload: &mut [u8] = unsafe { &mut *(payload as *mut [MaybeUninit<u8>] as *mut [u8]) };
+                let payload: &mut [u8] =
+                    unsafe { &mut *(payload as *mut [MaybeUninit<u8>] as *mut [u8]) };
                 fill_payload(&self.layout, payload, sequence);
             }
             // SAFETY: every payload byte was written above.
@@ -102,9 +113,13 @@ impl IceoryxPublisher {
             *sample.user_header_mut() = frame_header(self.layout, sequence);
             let stamp = monotonic_ns();
             sample.user_header_mut().header.stamp_monotonic_ns = stamp;
-            let delivered = sample.send().map_err(|e| anyhow!("sending frame {sequence}: {e:?}"))?;
+            let delivered = sample
+                .send()
+                .map_err(|e| anyhow!("sending frame {sequence}: {e:?}"))?;
             let sent = monotonic_ns();
-            self.notifier.notify().map_err(|e| anyhow!("notifying frame {sequence}: {e:?}"))?;
+            self.notifier
+                .notify()
+                .map_err(|e| anyhow!("notifying frame {sequence}: {e:?}"))?;
             let notified = monotonic_ns();
             if delivered == 0 {
                 bail!("frame {sequence} reached no subscriber (did the child exit?)");
@@ -118,7 +133,13 @@ impl IceoryxPublisher {
 }
 
 /// The subscriber side (in the child). `ready` is called once the ports exist.
-pub fn subscribe(cell: &str, layout: FrameLayout, count: u64, idle_timeout: Duration, ready: impl FnOnce()) -> Result<ChildReport> {
+pub fn subscribe(
+    cell: &str,
+    layout: FrameLayout,
+    count: u64,
+    idle_timeout: Duration,
+    ready: impl FnOnce(),
+) -> Result<ChildReport> {
     let node = CellNode::create(cell, "handoff_sub")?;
     let subscriber = node.frame_subscriber(&QOS)?;
     let listener = node.listener(&node.names().camera_frame())?;

@@ -27,7 +27,8 @@ impl Machine {
                 .map(|(_, v)| v.trim().to_owned())
         };
         let cpu_model = field("model name").unwrap_or_else(|| "unknown CPU".into());
-        let hypervisor = field("flags").is_some_and(|f| f.split_whitespace().any(|x| x == "hypervisor"));
+        let hypervisor =
+            field("flags").is_some_and(|f| f.split_whitespace().any(|x| x == "hypervisor"));
         let kernel = std::fs::read_to_string("/proc/sys/kernel/osrelease")
             .map(|s| s.trim().to_owned())
             .unwrap_or_else(|_| "unknown kernel".into());
@@ -35,7 +36,13 @@ impl Machine {
         let loadavg = std::fs::read_to_string("/proc/loadavg")
             .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
             .unwrap_or_default();
-        Self { cpu_model, nproc, kernel, hypervisor, loadavg }
+        Self {
+            cpu_model,
+            nproc,
+            kernel,
+            hypervisor,
+            loadavg,
+        }
     }
 
     pub fn describe(&self) -> String {
@@ -44,7 +51,11 @@ impl Machine {
             self.nproc,
             self.cpu_model,
             self.kernel,
-            if self.hypervisor { ", virtual machine" } else { "" },
+            if self.hypervisor {
+                ", virtual machine"
+            } else {
+                ""
+            },
             self.loadavg
         )
     }
@@ -52,14 +63,21 @@ impl Machine {
 
 /// Now as `YYYY-MM-DD HH:MM:SS UTC`.
 pub fn utc_now() -> String {
-    let secs = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let secs = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
     utc_string(secs)
 }
 
 pub fn utc_string(unix_secs: u64) -> String {
     let (days, rem) = (unix_secs / 86_400, unix_secs % 86_400);
     let (y, m, d) = civil_from_days(days as i64);
-    format!("{y:04}-{m:02}-{d:02} {:02}:{:02}:{:02} UTC", rem / 3600, rem % 3600 / 60, rem % 60)
+    format!(
+        "{y:04}-{m:02}-{d:02} {:02}:{:02}:{:02} UTC",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
 }
 
 /// Days since 1970-01-01 to a proleptic Gregorian date (H. Hinnant's algorithm).

@@ -37,7 +37,10 @@ impl RunOutput<'_> {
             if ratios.iter().any(|x| x.payload_bytes == bytes) {
                 continue;
             }
-            if let (Some(iox), Some(uds)) = (median(bytes, Transport::Iceoryx2), median(bytes, Transport::Uds)) {
+            if let (Some(iox), Some(uds)) = (
+                median(bytes, Transport::Iceoryx2),
+                median(bytes, Transport::Uds),
+            ) {
                 if iox > 0.0 {
                     ratios.push(Ratio {
                         size: r.case.label.into(),
@@ -70,7 +73,15 @@ impl RunOutput<'_> {
         s += "woken:    iceoryx2: listener wait returned; uds: the header (first bytes) was read\n\n";
         s += &format!(
             "{:<9} {:>13} {:>10} {:<9} {:>10} {:>10} {:>10} {:>10} {:>9}\n",
-            "size", "payload B", "layout", "transport", "median us", "p99 us", "max us", "woken us", "uds/iox2"
+            "size",
+            "payload B",
+            "layout",
+            "transport",
+            "median us",
+            "p99 us",
+            "max us",
+            "woken us",
+            "uds/iox2"
         );
         let ratios = self.ratios();
         for r in self.results {
@@ -78,7 +89,9 @@ impl RunOutput<'_> {
                 Transport::Uds => ratios
                     .iter()
                     .find(|x| x.payload_bytes == r.case.payload_bytes())
-                    .map_or(String::new(), |x| format!("{:.1}x", x.uds_median_over_iceoryx2_median)),
+                    .map_or(String::new(), |x| {
+                        format!("{:.1}x", x.uds_median_over_iceoryx2_median)
+                    }),
                 Transport::Iceoryx2 => String::new(),
             };
             s += &format!(
@@ -94,11 +107,21 @@ impl RunOutput<'_> {
                 ratio
             );
         }
-        let sends: Vec<_> = self.results.iter().filter_map(|r| r.publisher_side.and_then(|p| p.send).map(|x| (r, x))).collect();
+        let sends: Vec<_> = self
+            .results
+            .iter()
+            .filter_map(|r| r.publisher_side.and_then(|p| p.send).map(|x| (r, x)))
+            .collect();
         if !sends.is_empty() {
             s += "\niceoryx2 send() on the publisher (part of the latency above):\n";
             for (r, x) in sends {
-                s += &format!("{:<9} {:>13}  median {:>6.1} us  p99 {:>6.1} us\n", r.case.label, r.case.payload_bytes(), x.median_us, x.p99_us);
+                s += &format!(
+                    "{:<9} {:>13}  median {:>6.1} us  p99 {:>6.1} us\n",
+                    r.case.label,
+                    r.case.payload_bytes(),
+                    x.median_us,
+                    x.p99_us
+                );
             }
         }
         s

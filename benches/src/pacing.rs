@@ -17,13 +17,20 @@ pub struct Pacer<'a> {
 impl<'a> Pacer<'a> {
     /// The first [`Pacer::wait`] returns after one period.
     pub fn new(node: &'a CellNode, period: Duration) -> Self {
-        Self { node, period, next: Instant::now() + period }
+        Self {
+            node,
+            period,
+            next: Instant::now() + period,
+        }
     }
 
     /// Sleeps until the next slot; a late caller is not made to catch up with a burst.
     pub fn wait(&mut self) -> Result<()> {
         let left = self.next.saturating_duration_since(Instant::now());
-        self.node.node().wait(left).map_err(|e| anyhow!("interrupted ({e:?})"))?;
+        self.node
+            .node()
+            .wait(left)
+            .map_err(|e| anyhow!("interrupted ({e:?})"))?;
         let after = Instant::now();
         self.next += self.period;
         if self.next < after {

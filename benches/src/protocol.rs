@@ -95,9 +95,15 @@ impl ChildReport {
             );
         }
         if self.content_mismatches > 0 {
-            bail!("{}: {} frames carried the wrong payload", self.transport, self.content_mismatches);
+            bail!(
+                "{}: {} frames carried the wrong payload",
+                self.transport,
+                self.content_mismatches
+            );
         }
-        if self.latencies_ns.len() != self.sequences.len() || self.woken_ns.len() != self.sequences.len() {
+        if self.latencies_ns.len() != self.sequences.len()
+            || self.woken_ns.len() != self.sequences.len()
+        {
             bail!(
                 "{}: report has {} latencies and {} wake-up times for {} frames",
                 self.transport,
@@ -108,7 +114,9 @@ impl ChildReport {
         }
         let in_order = self.sequences.iter().copied().eq(0..self.expected);
         if !in_order {
-            let missing = (0..self.expected).filter(|s| !self.sequences.contains(s)).count();
+            let missing = (0..self.expected)
+                .filter(|s| !self.sequences.contains(s))
+                .count();
             bail!(
                 "{}: received {} of {} frames ({missing} missing, stop reason: {})",
                 self.transport,
@@ -131,12 +139,20 @@ impl ChildReport {
     }
 
     pub fn to_line(&self) -> String {
-        format!("{REPORT_PREFIX}{}", serde_json::to_string(self).expect("report serialises"))
+        format!(
+            "{REPORT_PREFIX}{}",
+            serde_json::to_string(self).expect("report serialises")
+        )
     }
 }
 
 fn after_warmup(sequences: &[u64], values: &[u64], warmup: u64) -> Vec<u64> {
-    sequences.iter().zip(values).filter(|(s, _)| **s >= warmup).map(|(_, v)| *v).collect()
+    sequences
+        .iter()
+        .zip(values)
+        .filter(|(s, _)| **s >= warmup)
+        .map(|(_, v)| *v)
+        .collect()
 }
 
 #[cfg(test)]

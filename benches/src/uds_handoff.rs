@@ -35,10 +35,18 @@ impl UdsPublisher {
         match std::fs::remove_file(&path) {
             Ok(()) => {}
             Err(e) if e.kind() == ErrorKind::NotFound => {}
-            Err(e) => return Err(e).with_context(|| format!("removing stale socket {}", path.display())),
+            Err(e) => {
+                return Err(e).with_context(|| format!("removing stale socket {}", path.display()))
+            }
         }
-        let listener = UnixListener::bind(&path).with_context(|| format!("binding {}", path.display()))?;
-        Ok(Self { listener, path, layout, payload: AlignedBuffer::new(layout.payload_len()) })
+        let listener =
+            UnixListener::bind(&path).with_context(|| format!("binding {}", path.display()))?;
+        Ok(Self {
+            listener,
+            path,
+            layout,
+            payload: AlignedBuffer::new(layout.payload_len()),
+        })
     }
 
     pub fn socket_path(&self) -> &Path {
@@ -47,37 +55,56 @@ impl UdsPublisher {
 
     /// Waits for the child to connect, giving up if it exits or `timeout` passes.
     pub fn accept(&self, child: &mut ChildProcess, timeout: Duration) -> Result<UnixStream> {
-        self.listener.set_nonblocking(true).context("making the listener non-blocking")?;
+        self.listener
+            .set_nonblocking(true)
+            .context("making the listener non-blocking")?;
         let deadline = Instant::now() + timeout;
         loop {
             match self.listener.accept() {
                 Ok((stream, _)) => {
-                    stream.set_nonblocking(false).context("making the stream blocking")?;
+                    stream
+                        .set_nonblocking(false)
+                        .context("making the stream blocking")?;
                     return Ok(stream);
                 }
                 Err(e) if e.kind() == ErrorKind::WouldBlock => {
                     if let Some(status) = child.exited()? {
-                        bail!("subscriber child exited ({status}) before connecting to {}", self.path.display());
+                        bail!(
+                            "subscriber child exited ({status}) before connecting to {}",
+                            self.path.display()
+                        );
                     }
                     if Instant::now() >= deadline {
-                        bail!("subscriber child did not connect to {} within {timeout:?}", self.path.display());
+                        bail!(
+                            "subscriber child did not connect to {} within {timeout:?}",
+                            self.path.display()
+                        );
                     }
                     thread::sleep(Duration::from_millis(2));
                 }
-                Err(e) => return Err(e).with_context(|| format!("accepting on {}", self.path.display())),
+                Err(e) => {
+                    return Err(e).with_context(|| format!("accepting on {}", self.path.display()))
+                }
             }
         }
     }
 
     /// Sends sequences `0..count`, one per pacer slot.
-    pub fn publish(&mut self, stream: &mut UnixStream, count: u64, pacer: &mut Pacer<'_>) -> Result<()> {
+    pub fn publish(
+        &mut self,
+        stream: &mut UnixStream,
+        count: u64,
+        pacer: &mut Pacer<'_>,
+    ) -> Result<()> {
         for sequence in 0..count {
             pacer.wait()?;
             fill_payload(&self.layout, self.payload.as_mut_slice(), sequence);
             let mut header = frame_header(self.layout, sequence);
             header.header.stamp_monotonic_ns = monotonic_ns();
             let header = encode_header(&header);
-            stream.write_all(&header).with_context(|| format!("writing header of frame {sequence}"))?;
+            stream
+                .write_all(&header)
+                .with_context(|| format!("writing header of frame {sequence}"))?;
             stream
                 .write_all(self.payload.as_slice())
                 .with_context(|| format!("writing payload of frame {sequence}"))?;
@@ -94,9 +121,18 @@ impl Drop for UdsPublisher {
 
 /// The subscriber side (in the child). `ready` is called once connected and the
 /// buffers are allocated and touched.
-pub fn subscribe(socket: &Path, layout: FrameLayout, count: u64, idle_timeout: Duration, ready: impl FnOnce()) -> Result<ChildReport> {
-    let mut stream = UnixStream::connect(socket).with_context(|| format!("connecting to {}", socket.display()))?;
-    stream.set_read_timeout(Some(idle_timeout)).context("setting the read timeout")?;
+pub fn subscribe(
+    socket: &Path,
+    layout: FrameLayout,
+    count: u64,
+    idle_timeout: Duration,
+    ready: impl FnOnce(),
+) -> Result<ChildReport> {
+    let mut stream = UnixStream::connect(socket)
+        .with_context(|| format!("connecting to {}", socket.display()))?;
+    stream
+        .set_read_timeout(Some(idle_timeout))
+        .context("setting the read timeout")?;
     let mut header_bytes = [0u8; HEADER_LEN];
     let mut payload = AlignedBuffer::new(layout.payload_len());
     ready();

@@ -18,7 +18,10 @@ use cell_benches::{run_case, ChildArgs, HandoffConfig, RunContext, Transport};
 use clap::{Parser, Subcommand};
 
 #[derive(Debug, Parser)]
-#[command(name = "frame_handoff", about = "Two-process frame hand-off latency: iceoryx2 vs Unix domain socket")]
+#[command(
+    name = "frame_handoff",
+    about = "Two-process frame hand-off latency: iceoryx2 vs Unix domain socket"
+)]
 struct Cli {
     #[command(subcommand)]
     child: Option<Child>,
@@ -58,7 +61,9 @@ fn main() -> ExitCode {
     // want); keep its errors.
     cell_ipc::iceoryx2::prelude::set_log_level(cell_ipc::iceoryx2::prelude::LogLevel::Error);
     let result = match &cli.child {
-        Some(Child::HandoffChild(args)) => run_child(args).context("frame_handoff subscriber child"),
+        Some(Child::HandoffChild(args)) => {
+            run_child(args).context("frame_handoff subscriber child")
+        }
         None => run_bench(&cli),
     };
     match result {
@@ -72,19 +77,32 @@ fn main() -> ExitCode {
 
 fn run_bench(cli: &Cli) -> Result<()> {
     let config = HandoffConfig {
-        child_exe: std::env::current_exe().context("locating this executable to re-run it as the subscriber")?,
+        child_exe: std::env::current_exe()
+            .context("locating this executable to re-run it as the subscriber")?,
         messages: cli.messages.unwrap_or(if cli.quick { 20 } else { 200 }),
         warmup: cli.warmup,
         period: Duration::from_millis(cli.period_ms.max(1)),
     };
-    let sizes = if cli.sizes.is_empty() { SizeName::ALL.to_vec() } else { cli.sizes.clone() };
-    let transports = if cli.transports.is_empty() { Transport::ALL.to_vec() } else { cli.transports.clone() };
-    let cases = sizes.into_iter().map(SizeCase::new).collect::<Result<Vec<_>>>()?;
+    let sizes = if cli.sizes.is_empty() {
+        SizeName::ALL.to_vec()
+    } else {
+        cli.sizes.clone()
+    };
+    let transports = if cli.transports.is_empty() {
+        Transport::ALL.to_vec()
+    } else {
+        cli.transports.clone()
+    };
+    let cases = sizes
+        .into_iter()
+        .map(SizeCase::new)
+        .collect::<Result<Vec<_>>>()?;
 
     let machine = Machine::detect();
     let date = utc_now();
     let command = command_line();
-    let estimate = config.period * (config.total_messages() * (cases.len() * transports.len()) as u64) as u32;
+    let estimate =
+        config.period * (config.total_messages() * (cases.len() * transports.len()) as u64) as u32;
     eprintln!(
         "frame_handoff: {} cases x {} messages, about {:.0} s",
         cases.len() * transports.len(),
@@ -96,12 +114,23 @@ fn run_bench(cli: &Cli) -> Result<()> {
     let mut results = Vec::new();
     for case in &cases {
         for &transport in &transports {
-            eprintln!("  {} ({} bytes, {}) over {transport} ...", case.label, case.payload_bytes(), case.dimensions());
+            eprintln!(
+                "  {} ({} bytes, {}) over {transport} ...",
+                case.label,
+                case.payload_bytes(),
+                case.dimensions()
+            );
             results.push(run_case(&ctx, &config, case, transport)?);
         }
     }
 
-    let out = RunOutput { machine: &machine, command: &command, date_utc: &date, config: &config, results: &results };
+    let out = RunOutput {
+        machine: &machine,
+        command: &command,
+        date_utc: &date,
+        config: &config,
+        results: &results,
+    };
     print!("{}", out.table());
     if cli.json {
         println!("{}", out.json());
@@ -113,6 +142,11 @@ fn run_bench(cli: &Cli) -> Result<()> {
 fn command_line() -> String {
     let mut args = std::env::args();
     let exe = args.next().unwrap_or_default();
-    let exe = std::path::Path::new(&exe).file_name().map_or(exe.clone(), |n| n.to_string_lossy().into_owned());
-    std::iter::once(exe).chain(args).collect::<Vec<_>>().join(" ")
+    let exe = std::path::Path::new(&exe)
+        .file_name()
+        .map_or(exe.clone(), |n| n.to_string_lossy().into_owned());
+    std::iter::once(exe)
+        .chain(args)
+        .collect::<Vec<_>>()
+        .join(" ")
 }
