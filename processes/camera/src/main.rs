@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use anyhow::Context;
 use camera_replay::{ReplayOptions, ReplaySource};
-use cell_contract::{qos::ServiceQos, FrameLayout, HealthEvent};
+use cell_contract::{FrameLayout, HealthEvent};
 use cell_ipc::iceoryx2::prelude::*;
 use cell_ipc::{check_shared_memory, publish_frame, CellNode, HealthCounters, HealthReporter, SHM_DIR};
 use cell_process::{systemd, ProcessArgs};
@@ -28,29 +28,15 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    cell_process::init_logging("camera");
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            tracing::error!("{e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    cell_process::run_main("camera", || run(Args::parse()).map_err(|e| format!("{e:#}")))
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
     let (loaded, cell) = args.process.load().map_err(anyhow::Error::msg)?;
     let config = &loaded.config;
     let layout = FrameLayout::new(config.camera.width, config.camera.height);
-    let frame_qos = ServiceQos::frame(
-        config.qos.frame.max_subscribers as usize,
-        config.qos.frame.subscriber_buffer as usize,
-    );
-    let health_qos = ServiceQos::health(
-        config.qos.health.max_publishers as usize,
-        config.qos.health.max_subscribers as usize,
-        config.qos.health.subscriber_buffer as usize,
-    );
+    let frame_qos = cell_process::frame_qos(config);
+    let health_qos = cell_process::health_qos(config);
     check_shared_memory(
         SHM_DIR.as_ref(),
         frame_qos.shared_memory_bytes(layout.payload_len()) as u64,

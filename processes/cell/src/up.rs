@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use cell_config::LoadedConfig;
-use cell_contract::{qos::ServiceQos, SupervisorControl};
+use cell_contract::SupervisorControl;
 use cell_ipc::iceoryx2::prelude::*;
 use cell_ipc::{cleanup_dead_nodes, list_cell_nodes, CellNode, NodeLiveness};
 use cell_process::{systemd, ProcessArgs};
@@ -36,11 +36,7 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
     }
 
     let config = &loaded.config;
-    let health_qos = ServiceQos::health(
-        config.qos.health.max_publishers as usize,
-        config.qos.health.max_subscribers as usize,
-        config.qos.health.subscriber_buffer as usize,
-    );
+    let health_qos = cell_process::health_qos(config);
     let health = node.health_subscriber(&health_qos)?;
     let status_publisher = node.status_publisher()?;
     let control = node.listener(&names.supervisor_control())?;

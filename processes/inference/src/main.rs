@@ -7,7 +7,7 @@
 use std::process::ExitCode;
 
 use anyhow::Context;
-use cell_contract::{qos::ServiceQos, HealthEvent, SequenceTracker};
+use cell_contract::{HealthEvent, SequenceTracker};
 use cell_ipc::iceoryx2::prelude::*;
 use cell_ipc::{drain_frames, CellNode, HealthCounters, HealthReporter};
 use cell_process::{systemd, ProcessArgs};
@@ -21,28 +21,14 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    cell_process::init_logging("inference");
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            tracing::error!("{e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    cell_process::run_main("inference", || run(Args::parse()).map_err(|e| format!("{e:#}")))
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
     let (loaded, cell) = args.process.load().map_err(anyhow::Error::msg)?;
     let config = &loaded.config;
-    let frame_qos = ServiceQos::frame(
-        config.qos.frame.max_subscribers as usize,
-        config.qos.frame.subscriber_buffer as usize,
-    );
-    let health_qos = ServiceQos::health(
-        config.qos.health.max_publishers as usize,
-        config.qos.health.max_subscribers as usize,
-        config.qos.health.subscriber_buffer as usize,
-    );
+    let frame_qos = cell_process::frame_qos(config);
+    let health_qos = cell_process::health_qos(config);
     let node = CellNode::create(&cell, "inference")?;
     let mut health = HealthReporter::new(node.health_publisher(&health_qos)?, "inference");
     let mut counters = HealthCounters::default();

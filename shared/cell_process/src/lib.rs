@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use cell_config::LoadedConfig;
+use cell_contract::qos::ServiceQos;
 
 /// Arguments common to every cell process.
 #[derive(Debug, Clone, clap::Args)]
@@ -36,6 +37,30 @@ impl ProcessArgs {
             args.push(config.display().to_string());
         }
         args
+    }
+}
+
+/// QoS of the camera frame service as configured in `[qos.frame]`.
+pub fn frame_qos(config: &cell_config::CellConfig) -> ServiceQos {
+    ServiceQos::frame(config.qos.frame.max_subscribers as usize, config.qos.frame.subscriber_buffer as usize)
+}
+
+/// QoS of the health service as configured in `[qos.health]`.
+pub fn health_qos(config: &cell_config::CellConfig) -> ServiceQos {
+    let h = &config.qos.health;
+    ServiceQos::health(h.max_publishers as usize, h.max_subscribers as usize, h.subscriber_buffer as usize)
+}
+
+/// Runs a process body with logging set up; an error is logged (with its cause
+/// chain) and turned into a failing exit code for the supervisor or systemd.
+pub fn run_main<E: std::fmt::Display>(process: &str, body: impl FnOnce() -> Result<(), E>) -> std::process::ExitCode {
+    init_logging(process);
+    match body() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            tracing::error!("{e}");
+            std::process::ExitCode::FAILURE
+        }
     }
 }
 
