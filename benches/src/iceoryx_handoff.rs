@@ -7,11 +7,13 @@
 
 use std::mem::MaybeUninit;
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Result};
 use cell_contract::clock::monotonic_ns;
 use cell_contract::{FrameLayout, ServiceQos};
+use cell_ipc::iceoryx2::prelude::{ipc, CallbackProgression, WaitSetBuilder};
+use cell_ipc::iceoryx2::waitset::WaitSetRunResult;
 use cell_ipc::{check_shared_memory, drain_frames, CellNode, SHM_DIR};
 
 use crate::frame_content::{fill_payload, frame_header, payload_matches};
@@ -132,7 +134,9 @@ impl IceoryxPublisher {
     }
 }
 
-/// The subscriber side (in the child). `ready` is called once the ports exist.
+/// The subscriber side (in the child), waiting like the cell's inference process: a
+/// WaitSet (epoll) on the frame listener, then `try_wait` and `drain_frames`.
+/// `ready` is called once the ports exist.
 pub fn subscribe(
     cell: &str,
     layout: FrameLayout,
@@ -143,6 +147,12 @@ pub fn subscribe(
     let node = CellNode::create(cell, "handoff_sub")?;
     let subscriber = node.frame_subscriber(&QOS)?;
     let listener = node.listener(&node.names().camera_frame())?;
+    let waitset = WaitSetBuilder::new()
+        .create::<ipc::Service>()
+        .map_err(|e| anyhow!("creating the waitset: {e:?}"))?;
+    let frame_event = waitset
+        .attach_notification(&listener)
+        .map_err(|e| anyhow!("attaching the frame listener: {e:?}"))?;
     ready();
 
     let mut report = ChildReport {
@@ -151,44 +161,64 @@ pub fn subscribe(
         stop_reason: "complete".into(),
         ..Default::default()
     };
-    let received = |r: &ChildReport| r.sequences.len() as u64 + r.rejected;
-    while received(&report) < count {
-        let woken = listener.timed_wait(|_| {}, idle_timeout);
-        let woken_at = monotonic_ns();
-        // The cell consumers' receive path: every pending frame, validated.
-        let drained = drain_frames(
-            &subscriber,
-            |view| {
-                let now = monotonic_ns();
-                report.latencies_ns.push(view.header.header.age_ns(now));
-                report.woken_ns.push(view.header.header.age_ns(woken_at));
-                report.sequences.push(view.header.header.sequence);
-                if view.header.layout() != layout || !payload_matches(view) {
-                    report.content_mismatches += 1;
+    let mut failure = None;
+    while (report.sequences.len() as u64 + report.rejected) < count {
+        let mut drained = 0;
+        let started = Instant::now();
+        let run = waitset.wait_and_process_once_with_timeout(
+            |id| {
+                if !id.has_event_from(&frame_event) {
+                    return CallbackProgression::Continue;
                 }
+                let woken_at = monotonic_ns();
+                // Consume the notifications first, as the inference process does.
+                let _ = listener.try_wait(|_| {});
+                let result = drain_frames(
+                    &subscriber,
+                    |view| {
+                        let now = monotonic_ns();
+                        report.latencies_ns.push(view.header.header.age_ns(now));
+                        report.woken_ns.push(view.header.header.age_ns(woken_at));
+                        report.sequences.push(view.header.header.sequence);
+                        if view.header.layout() != layout || !payload_matches(view) {
+                            report.content_mismatches += 1;
+                        }
+                    },
+                    |e| {
+                        report.rejected += 1;
+                        report.first_rejection.get_or_insert_with(|| e.to_string());
+                    },
+                );
+                match result {
+                    Ok(n) => drained += n,
+                    Err(e) => failure = Some(e),
+                }
+                CallbackProgression::Continue
             },
-            |e| {
-                report.rejected += 1;
-                report.first_rejection.get_or_insert_with(|| e.to_string());
-            },
-        )?;
-        let got_any = drained > 0;
-        match woken {
-            Err(e) => {
-                report.stop_reason = format!("listener wait failed: {e:?}");
-                break;
-            }
-            // No event and no frame within the idle timeout. (An event whose frame an
-            // earlier wake-up already drained is not a timeout.)
-            Ok(0) if !got_any => {
+            idle_timeout,
+        );
+        if let Some(e) = failure.take() {
+            return Err(e.into());
+        }
+        match run {
+            // Woken without a frame: the idle timeout passed (an event whose frame an
+            // earlier wake-up already drained returns at once and is not a timeout).
+            Ok(WaitSetRunResult::AllEventsHandled)
+                if drained == 0 && started.elapsed() >= idle_timeout =>
+            {
                 report.stop_reason = format!("no frame for {idle_timeout:?}");
                 break;
             }
-            Ok(_) => {}
+            Ok(WaitSetRunResult::AllEventsHandled) => {}
+            Ok(other) => {
+                report.stop_reason = format!("waitset stopped: {other:?}");
+                break;
+            }
+            Err(e) => {
+                report.stop_reason = format!("waitset wait failed: {e:?}");
+                break;
+            }
         }
     }
-    drop(subscriber);
-    drop(listener);
-    drop(node);
     Ok(report)
 }

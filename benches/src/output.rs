@@ -66,11 +66,11 @@ impl RunOutput<'_> {
             c.period.as_millis(),
             c.warmup
         );
-        s += "iceoryx2: stamp just before send() -> subscriber, woken by the iceoryx2 event, holds the validated FrameView\n";
+        s += "iceoryx2: stamp just before send() -> subscriber, woken by the iceoryx2 event (WaitSet), holds the validated FrameView\n";
         s += &format!(
             "uds:      stamp just before the first write() -> child has read the last byte ({HEADER_LEN}-byte FrameHeader + payload)\n"
         );
-        s += "woken:    iceoryx2: listener wait returned; uds: the header (first bytes) was read\n\n";
+        s += "woken:    iceoryx2: the WaitSet ran the frame-event callback; uds: the header (first bytes) was read\n\n";
         s += &format!(
             "{:<9} {:>13} {:>10} {:<9} {:>10} {:>10} {:>10} {:>10} {:>9}\n",
             "size",

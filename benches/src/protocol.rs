@@ -71,7 +71,7 @@ pub struct ChildReport {
     pub sequences: Vec<u64>,
     /// Hand-off latency of each entry of `sequences`, in nanoseconds.
     pub latencies_ns: Vec<u64>,
-    /// Part of it until the child was woken: iceoryx2, the listener's wait returned;
+    /// Part of it until the child was woken: iceoryx2, the WaitSet ran the frame-event callback;
     /// uds, the header (the first bytes) had been read.
     pub woken_ns: Vec<u64>,
     /// Frames that failed `FrameView::new` (never counted in `sequences`).
