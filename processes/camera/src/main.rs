@@ -104,10 +104,7 @@ fn run(args: Args) -> anyhow::Result<()> {
             }
         }
         if id.has_event_from(&heartbeat_tick) {
-            if let Err(e) = health.heartbeat(&counters) {
-                tracing::warn!("{e}");
-            }
-            systemd::watchdog();
+            cell_process::heartbeat(&mut health, &counters);
         }
         CallbackProgression::Continue
     };

@@ -387,40 +387,10 @@ fn processes(c: &mut Checker, cfg: &CellConfig) {
     }
 
     // Capacity of the services whose QoS this file sets.
-    let frame_subs: Vec<&str> = cfg
-        .enabled_processes()
-        .filter(|p| p.subscribes_service(FRAME_SERVICE))
-        .map(|p| p.name.as_str())
-        .collect();
-    let max_subs = cfg.qos.frame.max_subscribers;
-    if frame_subs.len() > max_subs as usize {
-        c.push(
-            "qos.frame.max_subscribers",
-            format!(
-                "qos.frame.max_subscribers = {max_subs}: {} enabled processes subscribe to `{FRAME_SERVICE}` ({}); expected >= {}",
-                frame_subs.len(),
-                list(&frame_subs),
-                frame_subs.len()
-            ),
-        );
-    }
-    let health_pubs: Vec<&str> = cfg
-        .enabled_processes()
-        .filter(|p| p.publishes_service(HEALTH_SERVICE))
-        .map(|p| p.name.as_str())
-        .collect();
-    let max_pubs = cfg.qos.health.max_publishers;
-    if health_pubs.len() > max_pubs as usize {
-        c.push(
-            "qos.health.max_publishers",
-            format!(
-                "qos.health.max_publishers = {max_pubs}: {} enabled processes publish `{HEALTH_SERVICE}` ({}); expected >= {}",
-                health_pubs.len(),
-                list(&health_pubs),
-                health_pubs.len()
-            ),
-        );
-    }
+    let frame_subscribers = cfg.enabled_processes().filter(|p| p.subscribes_service(FRAME_SERVICE));
+    check_capacity(c, "qos.frame.max_subscribers", cfg.qos.frame.max_subscribers, "subscribe to", FRAME_SERVICE, frame_subscribers);
+    let health_publishers = cfg.enabled_processes().filter(|p| p.publishes_service(HEALTH_SERVICE));
+    check_capacity(c, "qos.health.max_publishers", cfg.qos.health.max_publishers, "publish", HEALTH_SERVICE, health_publishers);
 }
 
 fn process_fields(c: &mut Checker, key: &str, p: &ProcessConfig) {
@@ -493,5 +463,28 @@ fn process_fields(c: &mut Checker, key: &str, p: &ProcessConfig) {
                 );
             }
         }
+    }
+}
+
+/// A QoS limit must cover every enabled process that uses the service.
+fn check_capacity<'a>(
+    c: &mut Checker,
+    key: &str,
+    limit: u32,
+    verb: &str,
+    service: &str,
+    users: impl Iterator<Item = &'a ProcessConfig>,
+) {
+    let names: Vec<&str> = users.map(|p| p.name.as_str()).collect();
+    if names.len() > limit as usize {
+        c.push(
+            key,
+            format!(
+                "{key} = {limit}: {} enabled processes {verb} `{service}` ({}); expected >= {}",
+                names.len(),
+                list(&names),
+                names.len()
+            ),
+        );
     }
 }

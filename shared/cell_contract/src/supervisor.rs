@@ -87,5 +87,3 @@ impl SupervisorStatus {
 pub enum SupervisorControl {
     Shutdown = 1,
 }
-
-pub type CellName = FixedString<32>;

@@ -26,6 +26,8 @@ pub type StatusSubscriber = Subscriber<ipc::Service, SupervisorStatus, ()>;
 pub type ControlNotifier = Notifier<ipc::Service>;
 pub type ControlListener = Listener<ipc::Service>;
 
+const STATUS_QOS: ServiceQos = ServiceQos::latest_value(4);
+
 /// One process's membership in a cell: its iceoryx2 node and the cell's names.
 pub struct CellNode {
     node: Node<ipc::Service>,
@@ -109,42 +111,45 @@ impl CellNode {
             .map_err(|e| open_error(name, e))
     }
 
-    pub fn health_publisher(&self, qos: &ServiceQos) -> Result<HealthPublisher, IpcError> {
-        let name = self.names.health();
-        self.fixed_service::<HealthMessage>(&name, qos)?
+    fn fixed_publisher<T: Debug + ZeroCopySend>(
+        &self,
+        name: &str,
+        qos: &ServiceQos,
+    ) -> Result<Publisher<ipc::Service, T, ()>, IpcError> {
+        self.fixed_service::<T>(name, qos)?
             .publisher_builder()
             .max_loaned_samples(qos.publisher_max_loans)
             .create()
-            .map_err(|e| port_error(&name, "create publisher", e))
+            .map_err(|e| port_error(name, "create publisher", e))
+    }
+
+    fn fixed_subscriber<T: Debug + ZeroCopySend>(
+        &self,
+        name: &str,
+        qos: &ServiceQos,
+    ) -> Result<Subscriber<ipc::Service, T, ()>, IpcError> {
+        self.fixed_service::<T>(name, qos)?
+            .subscriber_builder()
+            .buffer_size(qos.subscriber_buffer)
+            .create()
+            .map_err(|e| port_error(name, "create subscriber", e))
+    }
+
+    pub fn health_publisher(&self, qos: &ServiceQos) -> Result<HealthPublisher, IpcError> {
+        self.fixed_publisher(&self.names.health(), qos)
     }
 
     pub fn health_subscriber(&self, qos: &ServiceQos) -> Result<HealthSubscriber, IpcError> {
-        let name = self.names.health();
-        self.fixed_service::<HealthMessage>(&name, qos)?
-            .subscriber_builder()
-            .buffer_size(qos.subscriber_buffer)
-            .create()
-            .map_err(|e| port_error(&name, "create subscriber", e))
+        self.fixed_subscriber(&self.names.health(), qos)
     }
 
+    /// The status keeps its last sample (history 1): `cell status` reads it at once.
     pub fn status_publisher(&self) -> Result<StatusPublisher, IpcError> {
-        let name = self.names.supervisor_status();
-        let qos = ServiceQos::latest_value(4);
-        self.fixed_service::<SupervisorStatus>(&name, &qos)?
-            .publisher_builder()
-            .max_loaned_samples(qos.publisher_max_loans)
-            .create()
-            .map_err(|e| port_error(&name, "create publisher", e))
+        self.fixed_publisher(&self.names.supervisor_status(), &STATUS_QOS)
     }
 
     pub fn status_subscriber(&self) -> Result<StatusSubscriber, IpcError> {
-        let name = self.names.supervisor_status();
-        let qos = ServiceQos::latest_value(4);
-        self.fixed_service::<SupervisorStatus>(&name, &qos)?
-            .subscriber_builder()
-            .buffer_size(qos.subscriber_buffer)
-            .create()
-            .map_err(|e| port_error(&name, "create subscriber", e))
+        self.fixed_subscriber(&self.names.supervisor_status(), &STATUS_QOS)
     }
 
     /// Event service named like the pub-sub service it signals (iceoryx2 keys

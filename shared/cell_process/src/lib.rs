@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use cell_config::LoadedConfig;
 use cell_contract::qos::ServiceQos;
+use cell_ipc::{HealthCounters, HealthReporter};
 
 /// Arguments common to every cell process.
 #[derive(Debug, Clone, clap::Args)]
@@ -62,6 +63,15 @@ pub fn run_main<E: std::fmt::Display>(process: &str, body: impl FnOnce() -> Resu
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// One heartbeat tick: report to the supervisor and feed the systemd watchdog.
+/// A failed send is logged, not fatal: the supervisor's timeout is the judge.
+pub fn heartbeat(health: &mut HealthReporter, counters: &HealthCounters) {
+    if let Err(e) = health.heartbeat(counters) {
+        tracing::warn!("{e}");
+    }
+    systemd::watchdog();
 }
 
 /// Logs to stderr (journald picks it up under systemd); `RUST_LOG` filters.

@@ -106,18 +106,7 @@ pub(crate) fn decode_float_tiff(
             "expected a single-channel 32-bit float image, got colour type {color:?}"
         )));
     }
-    if let Some(want) = expected {
-        if (width, height) != (want.width, want.height) {
-            return Err(DatasetError::ImageSize {
-                path: path.to_path_buf(),
-                got_width: width,
-                got_height: height,
-                expected_width: want.width,
-                expected_height: want.height,
-                intrinsics_path: want.from.to_path_buf(),
-            });
-        }
-    }
+    ExpectedSize::check(expected, path, width, height)?;
     let raw = decoder.read_image().map_err(|e| err(e.to_string()))?;
     let mut values: Vec<f32> = match raw {
         DecodingResult::F32(v) => v,

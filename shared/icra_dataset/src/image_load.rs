@@ -45,6 +45,21 @@ pub(crate) struct ExpectedSize<'a> {
 }
 
 impl<'a> ExpectedSize<'a> {
+    /// Fails when `expected` is set and the decoded `width x height` differs.
+    pub(crate) fn check(expected: Option<Self>, path: &Path, width: u32, height: u32) -> Result<(), DatasetError> {
+        match expected {
+            Some(want) if (width, height) != (want.width, want.height) => Err(DatasetError::ImageSize {
+                path: path.to_path_buf(),
+                got_width: width,
+                got_height: height,
+                expected_width: want.width,
+                expected_height: want.height,
+                intrinsics_path: want.from.to_path_buf(),
+            }),
+            _ => Ok(()),
+        }
+    }
+
     pub(crate) fn of_sample(sample: &'a Sample, intrinsics_path: &'a Path) -> Self {
         ExpectedSize {
             width: sample.observation_start.intrinsics.width,
@@ -133,18 +148,7 @@ pub(crate) fn decode_image_file(
     }
     let decoder = reader.into_decoder().map_err(decode_err)?;
     let (width, height) = decoder.dimensions();
-    if let Some(want) = expected {
-        if (width, height) != (want.width, want.height) {
-            return Err(DatasetError::ImageSize {
-                path: path.to_path_buf(),
-                got_width: width,
-                got_height: height,
-                expected_width: want.width,
-                expected_height: want.height,
-                intrinsics_path: want.from.to_path_buf(),
-            });
-        }
-    }
+    ExpectedSize::check(expected, path, width, height)?;
     DynamicImage::from_decoder(decoder).map_err(decode_err)
 }
 
