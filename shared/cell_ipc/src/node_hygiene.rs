@@ -20,46 +20,55 @@ pub struct NodeEntry {
     pub liveness: NodeLiveness,
 }
 
+/// Every node of the host; a failed listing is logged and ends the walk.
+fn for_each_node(mut visit: impl FnMut(NodeState<ipc::Service>)) {
+    let result = Node::<ipc::Service>::list(Config::global_config(), |state| {
+        visit(state);
+        CallbackProgression::Continue
+    });
+    if let Err(e) = result {
+        tracing::warn!(error = ?e, "listing iceoryx2 nodes failed");
+    }
+}
+
+fn node_name(view: &impl NodeView) -> Option<String> {
+    view.details().as_ref().map(|d| d.name().to_string())
+}
+
 /// Nodes whose name starts with `prefix` (a cell's `<cell>/`).
 pub fn list_cell_nodes(prefix: &str) -> Vec<NodeEntry> {
     let mut entries = Vec::new();
-    let result = Node::<ipc::Service>::list(Config::global_config(), |state| {
+    for_each_node(|state| {
         let (name, pid, liveness) = match &state {
-            NodeState::Alive(view) => (view.details().as_ref().map(|d| d.name().to_string()), view.details().as_ref().map(|d| d.process_id().value()), NodeLiveness::Alive),
-            NodeState::Dead(view) => (view.details().as_ref().map(|d| d.name().to_string()), view.details().as_ref().map(|d| d.process_id().value()), NodeLiveness::Dead),
+            NodeState::Alive(view) => (node_name(view), process_id(view), NodeLiveness::Alive),
+            NodeState::Dead(view) => (node_name(view), process_id(view), NodeLiveness::Dead),
             NodeState::Inaccessible(_) => (None, None, NodeLiveness::Inaccessible),
             NodeState::Undefined(_) => (None, None, NodeLiveness::Undefined),
         };
         if let Some(name) = name.filter(|n| n.starts_with(prefix)) {
             entries.push(NodeEntry { name, pid, liveness });
         }
-        CallbackProgression::Continue
     });
-    if let Err(e) = result {
-        tracing::warn!(error = ?e, "listing iceoryx2 nodes failed");
-    }
     entries
+}
+
+fn process_id(view: &impl NodeView) -> Option<i32> {
+    view.details().as_ref().map(|d| d.process_id().value())
 }
 
 /// Removes the stale resources of every dead node of the cell; returns how many
 /// nodes were cleaned.
 pub fn cleanup_dead_nodes(prefix: &str) -> usize {
     let mut dead = Vec::new();
-    let result = Node::<ipc::Service>::list(Config::global_config(), |state| {
+    for_each_node(|state| {
         if let NodeState::Dead(view) = state {
-            let ours = view.details().as_ref().is_some_and(|d| d.name().to_string().starts_with(prefix));
-            if ours {
-                dead.push(view);
+            if let Some(name) = node_name(&view).filter(|n| n.starts_with(prefix)) {
+                dead.push((name, view));
             }
         }
-        CallbackProgression::Continue
     });
-    if let Err(e) = result {
-        tracing::warn!(error = ?e, "listing iceoryx2 nodes failed");
-    }
     let mut cleaned = 0;
-    for view in dead {
-        let name = view.details().as_ref().map(|d| d.name().to_string()).unwrap_or_default();
+    for (name, view) in dead {
         match view.try_remove_stale_resources() {
             Ok(()) => {
                 tracing::info!(node = %name, "removed stale resources of a dead node");

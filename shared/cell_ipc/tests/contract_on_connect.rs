@@ -24,7 +24,7 @@ fn a_service_of_another_contract_version_is_refused_with_a_clear_error() {
         .unwrap();
 
     let node = CellNode::create(&name, "inference").unwrap();
-    let err = node.frame_subscriber(&ServiceQos::frame(3, 2)).err().expect("must be refused");
+    let Err(err) = node.frame_subscriber(&ServiceQos::frame(3, 2)) else { panic!("must be refused") };
     assert!(matches!(err, IpcError::ContractMismatch { .. }), "{err}");
     let text = err.to_string();
     assert!(text.contains(&format!("{name}/camera/frame")) && text.contains("contract version mismatch"), "{text}");
@@ -40,7 +40,7 @@ fn a_service_with_another_payload_type_is_refused_with_a_clear_error() {
         .create()
         .unwrap();
     let node = CellNode::create(&name, "camera").unwrap();
-    let err = node.health_publisher(&ServiceQos::health(16, 4, 64)).err().expect("must be refused");
+    let Err(err) = node.health_publisher(&ServiceQos::health(16, 4, 64)) else { panic!("must be refused") };
     assert!(matches!(err, IpcError::IncompatibleTypes { .. } | IpcError::ContractMismatch { .. }), "{err}");
     assert!(err.to_string().contains(&format!("{name}/health")), "{err}");
 }
