@@ -125,7 +125,7 @@ pub fn run_case(
 
     let mut publisher_side = None;
     let report = match transport {
-        Transport::Iceoryx2 => {
+        Transport::Iceoryx2 | Transport::Iceoryx2Poll => {
             let publisher = IceoryxPublisher::create(&cell, case.layout).with_context(what)?;
             args.cell = Some(cell.clone());
             let mut child = ChildProcess::spawn(&config.child_exe, &args.to_args())?;

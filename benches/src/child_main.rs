@@ -25,12 +25,16 @@ pub fn run_child(args: &ChildArgs) -> Result<()> {
         let _ = out.flush();
     };
     let report = match args.transport {
-        Transport::Iceoryx2 => {
+        Transport::Iceoryx2 | Transport::Iceoryx2Poll => {
             let cell = args
                 .cell
                 .as_deref()
                 .context("--cell is required for iceoryx2")?;
-            iceoryx_handoff::subscribe(cell, layout, args.count, idle, ready)?
+            if args.transport == Transport::Iceoryx2Poll {
+                iceoryx_handoff::subscribe_polling(cell, layout, args.count, idle, ready)?
+            } else {
+                iceoryx_handoff::subscribe(cell, layout, args.count, idle, ready)?
+            }
         }
         Transport::Uds => {
             let socket = args

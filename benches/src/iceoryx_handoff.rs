@@ -173,22 +173,7 @@ pub fn subscribe(
                 let woken_at = monotonic_ns();
                 // Consume the notifications first, as the inference process does.
                 let _ = listener.try_wait(|_| {});
-                let result = drain_frames(
-                    &subscriber,
-                    |view| {
-                        let now = monotonic_ns();
-                        report.latencies_ns.push(view.header.header.age_ns(now));
-                        report.woken_ns.push(view.header.header.age_ns(woken_at));
-                        report.sequences.push(view.header.header.sequence);
-                        if view.header.layout() != layout || !payload_matches(view) {
-                            report.content_mismatches += 1;
-                        }
-                    },
-                    |e| {
-                        report.rejected += 1;
-                        report.first_rejection.get_or_insert_with(|| e.to_string());
-                    },
-                );
+                let result = drain_into(&subscriber, &mut report, layout, woken_at);
                 match result {
                     Ok(n) => drained += n,
                     Err(e) => failure = Some(e),
@@ -218,6 +203,73 @@ pub fn subscribe(
                 report.stop_reason = format!("waitset wait failed: {e:?}");
                 break;
             }
+        }
+    }
+    Ok(report)
+}
+
+/// Drains every pending frame into `report`; `woken_at` is when the subscriber
+/// started looking (the wake-up, or the poll that found the frame).
+fn drain_into(
+    subscriber: &cell_ipc::FrameSubscriber,
+    report: &mut ChildReport,
+    layout: FrameLayout,
+    woken_at: u64,
+) -> Result<usize, cell_ipc::IpcError> {
+    let mut rejected = 0;
+    let mut first_rejection = None;
+    let drained = drain_frames(
+        subscriber,
+        |view| {
+            let now = monotonic_ns();
+            report.latencies_ns.push(view.header.header.age_ns(now));
+            report.woken_ns.push(view.header.header.age_ns(woken_at));
+            report.sequences.push(view.header.header.sequence);
+            if view.header.layout() != layout || !payload_matches(view) {
+                report.content_mismatches += 1;
+            }
+        },
+        |e| {
+            rejected += 1;
+            first_rejection.get_or_insert_with(|| e.to_string());
+        },
+    );
+    report.rejected += rejected;
+    if report.first_rejection.is_none() {
+        report.first_rejection = first_rejection;
+    }
+    drained
+}
+
+/// The subscriber side busy-polling `receive()`: no event, no sleep. It spends a
+/// core, as a real-time loop does, and measures the transport without the
+/// scheduler's wake-up latency.
+pub fn subscribe_polling(
+    cell: &str,
+    layout: FrameLayout,
+    count: u64,
+    idle_timeout: Duration,
+    ready: impl FnOnce(),
+) -> Result<ChildReport> {
+    let node = CellNode::create(cell, "handoff_poll")?;
+    let subscriber = node.frame_subscriber(&QOS)?;
+    ready();
+    let mut report = ChildReport {
+        transport: "iceoryx2-poll".into(),
+        expected: count,
+        stop_reason: "complete".into(),
+        ..Default::default()
+    };
+    let mut last_frame = Instant::now();
+    while (report.sequences.len() as u64 + report.rejected) < count {
+        let polled_at = monotonic_ns();
+        if drain_into(&subscriber, &mut report, layout, polled_at)? > 0 {
+            last_frame = Instant::now();
+        } else if last_frame.elapsed() >= idle_timeout {
+            report.stop_reason = format!("no frame for {idle_timeout:?}");
+            break;
+        } else {
+            std::hint::spin_loop();
         }
     }
     Ok(report)

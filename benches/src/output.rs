@@ -19,17 +19,22 @@ pub struct RunOutput<'a> {
 pub struct Ratio {
     pub size: String,
     pub payload_bytes: usize,
-    pub uds_median_over_iceoryx2_median: f64,
+    /// Against the event-woken subscriber (how the cell's consumers wait).
+    pub uds_median_over_iceoryx2_median: Option<f64>,
+    /// Against the busy-polling subscriber (the transport alone).
+    pub uds_median_over_iceoryx2_poll_median: Option<f64>,
 }
 
 impl RunOutput<'_> {
-    /// UDS median / iceoryx2 median for each size measured over both.
+    /// UDS median / iceoryx2 median (event-woken and busy-polling) for each size
+    /// measured over UDS and at least one iceoryx2 variant.
     pub fn ratios(&self) -> Vec<Ratio> {
         let median = |bytes: usize, t: Transport| {
             self.results
                 .iter()
                 .find(|r| r.case.payload_bytes() == bytes && r.transport == t)
                 .map(|r| r.summary.median_us)
+                .filter(|m| *m > 0.0)
         };
         let mut ratios: Vec<Ratio> = Vec::new();
         for r in self.results {
@@ -37,17 +42,16 @@ impl RunOutput<'_> {
             if ratios.iter().any(|x| x.payload_bytes == bytes) {
                 continue;
             }
-            if let (Some(iox), Some(uds)) = (
-                median(bytes, Transport::Iceoryx2),
-                median(bytes, Transport::Uds),
-            ) {
-                if iox > 0.0 {
-                    ratios.push(Ratio {
-                        size: r.case.label.into(),
-                        payload_bytes: bytes,
-                        uds_median_over_iceoryx2_median: uds / iox,
-                    });
-                }
+            let Some(uds) = median(bytes, Transport::Uds) else { continue };
+            let event = median(bytes, Transport::Iceoryx2).map(|iox| uds / iox);
+            let poll = median(bytes, Transport::Iceoryx2Poll).map(|iox| uds / iox);
+            if event.is_some() || poll.is_some() {
+                ratios.push(Ratio {
+                    size: r.case.label.into(),
+                    payload_bytes: bytes,
+                    uds_median_over_iceoryx2_median: event,
+                    uds_median_over_iceoryx2_poll_median: poll,
+                });
             }
         }
         ratios
@@ -67,12 +71,13 @@ impl RunOutput<'_> {
             c.warmup
         );
         s += "iceoryx2: stamp just before send() -> subscriber, woken by the iceoryx2 event (WaitSet), holds the validated FrameView\n";
+        s += "iceoryx2-poll: the same, the subscriber busy-polling receive() instead of sleeping\n";
         s += &format!(
             "uds:      stamp just before the first write() -> child has read the last byte ({HEADER_LEN}-byte FrameHeader + payload)\n"
         );
         s += "woken:    iceoryx2: the WaitSet ran the frame-event callback; uds: the header (first bytes) was read\n\n";
         s += &format!(
-            "{:<9} {:>13} {:>10} {:<9} {:>10} {:>10} {:>10} {:>10} {:>9}\n",
+            "{:<9} {:>13} {:>10} {:<13} {:>10} {:>10} {:>10} {:>10} {:>17}\n",
             "size",
             "payload B",
             "layout",
@@ -81,7 +86,7 @@ impl RunOutput<'_> {
             "p99 us",
             "max us",
             "woken us",
-            "uds/iox2"
+            "uds/iox2 ev/poll"
         );
         let ratios = self.ratios();
         for r in self.results {
@@ -90,12 +95,17 @@ impl RunOutput<'_> {
                     .iter()
                     .find(|x| x.payload_bytes == r.case.payload_bytes())
                     .map_or(String::new(), |x| {
-                        format!("{:.1}x", x.uds_median_over_iceoryx2_median)
+                        let shown = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.1}x"));
+                        format!(
+                            "{} / {}",
+                            shown(x.uds_median_over_iceoryx2_median),
+                            shown(x.uds_median_over_iceoryx2_poll_median)
+                        )
                     }),
-                Transport::Iceoryx2 => String::new(),
+                Transport::Iceoryx2 | Transport::Iceoryx2Poll => String::new(),
             };
             s += &format!(
-                "{:<9} {:>13} {:>10} {:<9} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>9}\n",
+                "{:<9} {:>13} {:>10} {:<13} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>17}\n",
                 r.case.label,
                 r.case.payload_bytes(),
                 r.case.dimensions(),
@@ -116,9 +126,10 @@ impl RunOutput<'_> {
             s += "\niceoryx2 send() on the publisher (part of the latency above):\n";
             for (r, x) in sends {
                 s += &format!(
-                    "{:<9} {:>13}  median {:>6.1} us  p99 {:>6.1} us\n",
+                    "{:<9} {:>13} {:<13}  median {:>6.1} us  p99 {:>6.1} us\n",
                     r.case.label,
                     r.case.payload_bytes(),
+                    r.transport.name(),
                     x.median_us,
                     x.p99_us
                 );
@@ -136,7 +147,8 @@ impl RunOutput<'_> {
                 json!({
                     "size": r.size,
                     "payload_bytes": r.payload_bytes,
-                    "uds_median_over_iceoryx2_median": round3(r.uds_median_over_iceoryx2_median),
+                    "uds_median_over_iceoryx2_median": r.uds_median_over_iceoryx2_median.map(round3),
+                    "uds_median_over_iceoryx2_poll_median": r.uds_median_over_iceoryx2_poll_median.map(round3),
                 })
             })
             .collect();

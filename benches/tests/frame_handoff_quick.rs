@@ -21,7 +21,7 @@ fn tiny() -> HandoffConfig {
 }
 
 #[test]
-fn both_transports_deliver_every_frame_validated() {
+fn every_transport_delivers_every_frame_validated() {
     use cell_ipc::iceoryx2::prelude::{set_log_level, LogLevel};
     set_log_level(LogLevel::Error); // no "no config file" warning
     let ctx = RunContext::new().expect("iceoryx2 node");
@@ -52,7 +52,7 @@ fn both_transports_deliver_every_frame_validated() {
             s.min_us <= s.median_us && s.median_us <= s.p99_us && s.p99_us <= s.max_us,
             "{s:?}"
         );
-        assert_eq!(r.publisher_side.is_some(), transport == Transport::Iceoryx2);
+        assert_eq!(r.publisher_side.is_some(), transport != Transport::Uds);
     }
 }
 
@@ -93,13 +93,13 @@ fn binary_prints_table_and_a_json_last_line() {
         "{v}"
     );
     let results = v["results"].as_array().expect("results");
-    assert_eq!(results.len(), 2);
+    assert_eq!(results.len(), 3);
     let mut transports: Vec<&str> = results
         .iter()
         .map(|r| r["transport"].as_str().unwrap())
         .collect();
     transports.sort_unstable();
-    assert_eq!(transports, ["iceoryx2", "uds"]);
+    assert_eq!(transports, ["iceoryx2", "iceoryx2-poll", "uds"]);
     for r in results {
         assert_eq!(r["payload_bytes"], 1_003_520);
         assert_eq!(r["messages"], 5);
@@ -109,9 +109,9 @@ fn binary_prints_table_and_a_json_last_line() {
     }
     let ratios = v["ratios"].as_array().expect("ratios");
     assert_eq!(ratios.len(), 1);
-    assert!(ratios[0]["uds_median_over_iceoryx2_median"]
-        .as_f64()
-        .is_some_and(|x| x > 0.0));
+    for key in ["uds_median_over_iceoryx2_median", "uds_median_over_iceoryx2_poll_median"] {
+        assert!(ratios[0][key].as_f64().is_some_and(|x| x > 0.0), "{key} in {}", ratios[0]);
+    }
 }
 
 #[test]
