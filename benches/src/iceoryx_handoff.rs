@@ -155,12 +155,7 @@ pub fn subscribe(
         .map_err(|e| anyhow!("attaching the frame listener: {e:?}"))?;
     ready();
 
-    let mut report = ChildReport {
-        transport: "iceoryx2".into(),
-        expected: count,
-        stop_reason: "complete".into(),
-        ..Default::default()
-    };
+    let mut report = ChildReport::started("iceoryx2", count);
     let mut failure = None;
     while (report.sequences.len() as u64 + report.rejected) < count {
         let mut drained = 0;
@@ -254,12 +249,7 @@ pub fn subscribe_polling(
     let node = CellNode::create(cell, "handoff_poll")?;
     let subscriber = node.frame_subscriber(&QOS)?;
     ready();
-    let mut report = ChildReport {
-        transport: "iceoryx2-poll".into(),
-        expected: count,
-        stop_reason: "complete".into(),
-        ..Default::default()
-    };
+    let mut report = ChildReport::started("iceoryx2-poll", count);
     let mut last_frame = Instant::now();
     while (report.sequences.len() as u64 + report.rejected) < count {
         let polled_at = monotonic_ns();

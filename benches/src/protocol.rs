@@ -84,6 +84,11 @@ pub struct ChildReport {
 }
 
 impl ChildReport {
+    /// An empty report for `expected` messages over `transport`.
+    pub fn started(transport: &str, expected: u64) -> Self {
+        Self { transport: transport.into(), expected, stop_reason: "complete".into(), ..Default::default() }
+    }
+
     /// Every message arrived exactly once, in order, validated, with the right content.
     pub fn check(&self) -> Result<()> {
         if self.rejected > 0 {

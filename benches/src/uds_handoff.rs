@@ -137,12 +137,7 @@ pub fn subscribe(
     let mut payload = AlignedBuffer::new(layout.payload_len());
     ready();
 
-    let mut report = ChildReport {
-        transport: "uds".into(),
-        expected: count,
-        stop_reason: "complete".into(),
-        ..Default::default()
-    };
+    let mut report = ChildReport::started("uds", count);
     for _ in 0..count {
         let read_header = stream.read_exact(&mut header_bytes);
         let woken_at = monotonic_ns();
