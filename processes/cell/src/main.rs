@@ -1,5 +1,6 @@
 //! `cell`: runs and inspects a cloth-unfolding cell.
 
+mod arm;
 mod dataset;
 mod down;
 mod live_view;
@@ -9,6 +10,7 @@ mod up;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use cell_contract::{ArmCommandKind, ArmId};
 use cell_process::ProcessArgs;
 use clap::{Parser, Subcommand};
 
@@ -44,11 +46,54 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Operate the arms of a running cell (state, move, stop, clear, gripper, stretch).
+    Arm {
+        #[command(flatten)]
+        process: ProcessArgs,
+        #[command(subcommand)]
+        command: ArmCommand,
+    },
     /// ICRA 2024 dataset tools.
     Dataset {
         #[command(subcommand)]
         command: DatasetCommand,
     },
+}
+
+#[derive(Subcommand)]
+enum ArmCommand {
+    /// Print the arm's latest state as JSON.
+    State { #[arg(long, value_parser = arm_name)] arm: ArmId },
+    /// Move to a joint configuration (rest to rest, quintic), acting as the planner.
+    Move {
+        #[arg(long, value_parser = arm_name)]
+        arm: ArmId,
+        /// Seven joint angles, radians, comma-separated.
+        #[arg(long, value_delimiter = ',', num_args = 7, allow_hyphen_values = true)]
+        to: Vec<f64>,
+        /// Fraction of the FR3 velocity/acceleration/jerk limits, 0 < f <= 1.
+        #[arg(long, default_value_t = 0.3)]
+        limit_fraction: f64,
+    },
+    /// Run the standard tracking test trajectory and report the tracking error.
+    TestTrajectory { #[arg(long, value_parser = arm_name)] arm: ArmId },
+    /// Controlled stop and hold (latched until `clear`).
+    Stop { #[arg(long, value_parser = arm_name)] arm: ArmId },
+    /// Clear latched faults (recovers the robot after a reflex).
+    Clear { #[arg(long, value_parser = arm_name)] arm: ArmId },
+    /// Close the gripper on the cloth (`--grasp`) or open it.
+    Gripper {
+        #[arg(long, value_parser = arm_name)]
+        arm: ArmId,
+        #[arg(long)]
+        grasp: bool,
+    },
+    /// Both arms stretch the cloth held between their grippers.
+    Stretch,
+}
+
+fn arm_name(s: &str) -> Result<ArmId, String> {
+    ArmId::from_name(s).ok_or_else(|| format!("`{s}`: expected left or right"))
 }
 
 #[derive(Subcommand)]
@@ -67,6 +112,22 @@ enum DatasetCommand {
     },
 }
 
+fn run_arm(process: &ProcessArgs, command: ArmCommand) -> anyhow::Result<ExitCode> {
+    let (loaded, cell) = process.load().map_err(anyhow::Error::msg)?;
+    match command {
+        ArmCommand::State { arm } => arm::state(&cell, arm),
+        ArmCommand::Move { arm, to, limit_fraction } => {
+            let goal: [f64; 7] = to.try_into().map_err(|v: Vec<f64>| anyhow::anyhow!("--to: expected 7 joint angles, got {}", v.len()))?;
+            arm::move_arm(&cell, arm, Some(goal), limit_fraction)
+        }
+        ArmCommand::TestTrajectory { arm } => arm::move_arm(&cell, arm, None, 0.5),
+        ArmCommand::Stop { arm } => arm::command(&cell, arm, ArmCommandKind::Stop),
+        ArmCommand::Clear { arm } => arm::command(&cell, arm, ArmCommandKind::ClearFaults),
+        ArmCommand::Gripper { arm, grasp } => arm::gripper(&cell, arm, grasp),
+        ArmCommand::Stretch => arm::stretch(&cell, &loaded.config),
+    }
+}
+
 fn main() -> ExitCode {
     cell_process::init_logging("cell");
     let cli = Cli::parse();
@@ -74,6 +135,7 @@ fn main() -> ExitCode {
         Command::Up { process, sim, quiet } => up::run(&process, sim, quiet),
         Command::Down { name } => down::run(&name),
         Command::Status { name, json } => status::run(&name, json),
+        Command::Arm { process, command } => run_arm(&process, command),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
         Command::Dataset { command: DatasetCommand::Check { root, json } } => dataset::check(&root, json),
     };

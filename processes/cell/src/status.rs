@@ -1,7 +1,7 @@
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use cell_contract::{ProcessRunState, SupervisorStatus};
+use cell_contract::{arm_faults, realtime_flags, ArmId, ArmMode, ArmState, ProcessRunState, SupervisorStatus};
 use cell_ipc::{list_cell_services, CellNode};
 use serde_json::json;
 
@@ -59,13 +59,17 @@ pub fn run(cell: &str, as_json: bool) -> anyhow::Result<ExitCode> {
             })
         })
         .collect();
+    let arms: Vec<_> = ArmId::ALL
+        .into_iter()
+        .filter_map(|arm| latest_arm_state(&node, arm).map(|s| arm_json(arm, &s)))
+        .collect();
     let report = json!({
         "cell": cell,
         "supervisor_pid": status.supervisor_pid,
         "uptime_ms": status.uptime_ms,
         "processes": processes,
         "services": services,
-        "arms": [],
+        "arms": arms,
     });
     if as_json {
         println!("{report}");
@@ -86,9 +90,63 @@ pub fn run(cell: &str, as_json: bool) -> anyhow::Result<ExitCode> {
                 p["detail"].as_str().unwrap_or("")
             );
         }
+        for a in report["arms"].as_array().into_iter().flatten() {
+            println!(
+                "  arm {:<6} {:<10} ticks {} rate {:.1} Hz  late p99 {} us max {} us  compute p99.9 {} us  missed {}  faults {}  realtime {}",
+                a["name"].as_str().unwrap_or(""),
+                a["mode"].as_str().unwrap_or(""),
+                a["ticks"],
+                a["rate_hz"].as_f64().unwrap_or(0.0),
+                a["late_p99_us"],
+                a["late_max_us"],
+                a["compute_p999_us"],
+                a["missed_deadlines"],
+                a["faults"],
+                a["realtime"],
+            );
+        }
         for s in report["services"].as_array().into_iter().flatten() {
             println!("  service {:<32} publishers {} subscribers {}", s["name"].as_str().unwrap_or(""), s["publishers"], s["subscribers"]);
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The arm state service keeps its last sample, so a running torque loop answers at
+/// once; none within a moment means that arm is not running.
+fn latest_arm_state(node: &CellNode, arm: ArmId) -> Option<ArmState> {
+    let subscriber = node.arm_state_subscriber(arm).ok()?;
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_millis(200) {
+        let mut latest = None;
+        while let Ok(Some(sample)) = subscriber.receive() {
+            latest = Some(*sample.payload());
+        }
+        if latest.is_some() {
+            return latest;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    None
+}
+
+fn arm_json(arm: ArmId, s: &ArmState) -> serde_json::Value {
+    let t = &s.timing;
+    json!({
+        "name": arm.name(),
+        "ticks": s.tick,
+        "rate_hz": t.rate_hz,
+        "late_p99_us": t.lateness_p99_ns as f64 / 1000.0,
+        "late_max_us": t.lateness_max_ns as f64 / 1000.0,
+        "compute_p999_us": t.compute_p999_ns as f64 / 1000.0,
+        "missed_deadlines": t.missed_deadlines,
+        "mode": s.mode().map_or("unknown", ArmMode::name),
+        "faults": arm_faults::names(s.fault_flags).collect::<Vec<_>>(),
+        "realtime": {
+            "fifo": s.realtime_flags & realtime_flags::FIFO != 0,
+            "mlocked": s.realtime_flags & realtime_flags::MLOCKED != 0,
+            "pinned": s.realtime_flags & realtime_flags::PINNED != 0,
+        },
+        "age_ms": s.header.age_ns(cell_contract::clock::monotonic_ns()) as f64 / 1e6,
+    })
 }

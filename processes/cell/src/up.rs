@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use cell_config::LoadedConfig;
-use cell_contract::SupervisorControl;
+use cell_contract::{ArmCommand, ArmCommandKind, ArmId, CommandSource, MessageHeader, SupervisorControl};
 use cell_ipc::iceoryx2::prelude::*;
 use cell_ipc::{cleanup_dead_nodes, list_cell_nodes, CellNode, NodeLiveness};
 use cell_process::{systemd, ProcessArgs};
@@ -40,6 +40,10 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
     let health = node.health_subscriber(&health_qos)?;
     let status_publisher = node.status_publisher()?;
     let control = node.listener(&names.supervisor_control())?;
+    // The torque loops stop a moving arm when these keepalives stop (a hung or
+    // killed supervisor).
+    let arm_keepalives = [node.arm_command_publisher(ArmId::Left)?, node.arm_command_publisher(ArmId::Right)?];
+    let mut keepalive_sequence = 0u64;
 
     let mut table = ProcessTable::new(process_specs(&loaded, args, &cell)?, timings(&loaded)).map_err(anyhow::Error::msg)?;
     let waitset = WaitSetBuilder::new().create::<ipc::Service>().context("creating the waitset")?;
@@ -87,6 +91,13 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
                     cleanup_dead_nodes(&names.prefix());
                 }
             }
+            for publisher in &arm_keepalives {
+                let keepalive = ArmCommand::new(MessageHeader::now(keepalive_sequence), ArmCommandKind::Keepalive, CommandSource::Supervisor);
+                if let Err(e) = publisher.send_copy(keepalive) {
+                    tracing::warn!(error = ?e, "arm keepalive failed");
+                }
+            }
+            keepalive_sequence += 1;
             let status = table.status(std::process::id(), started.elapsed(), now);
             if let Err(e) = status_publisher.send_copy(status) {
                 tracing::warn!(error = ?e, "status publish failed");

@@ -34,12 +34,12 @@ use std::path::{Path, PathBuf};
 pub use error::{ConfigError, ConfigErrors, ErrorKind};
 pub use fr3::{fr3_within_limits, FR3_Q_LOWER, FR3_Q_UPPER};
 pub use schema::{
-    ArmConfig, ArmsConfig, CameraConfig, CameraSource, CellConfig, CellSection, FrameQos,
-    HealthQos, HoldingConfig, Intrinsics, Pose, ProcessConfig, QosConfig, ReplayConfig,
-    SupervisorConfig,
+    ArmBackend, ArmConfig, ArmsConfig, CameraConfig, CameraSource, CellConfig, CellSection,
+    ClothConfig, FrameQos, HealthQos, HoldingConfig, Intrinsics, Pose, ProcessConfig, QosConfig,
+    RealtimeConfig, ReplayConfig, SimConfig, StretchConfig, SupervisorConfig, TorqueLoopConfig,
 };
 pub use services::{is_known_service, FRAME_SERVICE, HEALTH_SERVICE, KNOWN_SERVICES};
-pub use validate::{validate, Violation};
+pub use validate::{validate, Violation, EXTERNAL_INPUT_SERVICES, SUPERVISOR_SERVICES};
 
 /// The default cell description, compiled in.
 pub const EMBEDDED_DEFAULT: &str = include_str!("../../../rt_config/cell.toml");

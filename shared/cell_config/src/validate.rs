@@ -1,5 +1,5 @@
 //! Semantic validation of a deserialized [`CellConfig`]: ranges, units and the
-//! cross-field rules of the cell. Produces [`Violation`]s that name the key path; the
+//! cross-field rules of the cell (FR3 joint limits, the arm backends, the process graph). Produces [`Violation`]s that name the key path; the
 //! loader turns them into [`crate::ConfigError`]s with file and line.
 //!
 //! All rules are checked; nothing stops at the first problem.
@@ -8,12 +8,27 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Display;
 
 use crate::fr3::{FR3_Q_LOWER, FR3_Q_UPPER};
-use crate::schema::{CellConfig, Pose, ProcessConfig};
+use crate::schema::{ArmBackend, ArmConfig, CellConfig, Pose, ProcessConfig};
 use crate::services::{is_known_service, FRAME_SERVICE, HEALTH_SERVICE, KNOWN_SERVICES};
 
 /// Services provided by the supervisor side of the cell itself, so that a `[[process]]`
-/// may subscribe to them without another `[[process]]` publishing them.
-pub const SUPERVISOR_SERVICES: &[&str] = &["supervisor/status", "supervisor/control"];
+/// may subscribe to them without another `[[process]]` publishing them. The supervisor
+/// publishes keepalives and stop commands on `arm/<side>/command`.
+pub const SUPERVISOR_SERVICES: &[&str] = &[
+    "supervisor/status",
+    "supervisor/control",
+    "arm/left/command",
+    "arm/right/command",
+];
+
+/// Inputs that operator tools (`cell arm ...`) may publish when no process does, so a
+/// `[[process]]` may subscribe to them without another `[[process]]` publishing them.
+pub const EXTERNAL_INPUT_SERVICES: &[&str] = &[
+    "planner/trajectory/left",
+    "planner/trajectory/right",
+    "arm/left/gripper",
+    "arm/right/gripper",
+];
 
 /// Allowed distance between the two arm bases, metres.
 pub const ARM_BASE_DISTANCE_M: (f64, f64) = (0.5, 1.5);
@@ -36,6 +51,8 @@ pub fn validate(config: &CellConfig) -> Vec<Violation> {
     holding(&mut c, config);
     qos(&mut c, config);
     supervisor(&mut c, config);
+    torque_loop(&mut c, config);
+    sim(&mut c, config);
     processes(&mut c, config);
     c.out
 }
@@ -57,6 +74,20 @@ impl Checker {
     fn range_f(&mut self, key: &str, v: f64, lo: f64, hi: f64, what: &str) {
         if !(lo..=hi).contains(&v) {
             self.push(key, format!("{key} = {v}: expected {lo}..={hi} ({what})"));
+        }
+    }
+
+    /// `key = value: expected > lo and <= hi (what)`: a range open at its lower end.
+    fn range_f_above(&mut self, key: &str, v: f64, lo: f64, hi: f64, what: &str) {
+        if !(v > lo && v <= hi) {
+            self.push(key, format!("{key} = {v}: expected > {lo} and <= {hi} ({what})"));
+        }
+    }
+
+    /// [`Self::range_f`] for every element, keyed `key[i]`.
+    fn range_each(&mut self, key: &str, vs: &[f64], lo: f64, hi: f64, what: &str) {
+        for (i, v) in vs.iter().enumerate() {
+            self.range_f(&format!("{key}[{i}]"), *v, lo, hi, what);
         }
     }
 
@@ -185,6 +216,10 @@ fn pose(c: &mut Checker, key: &str, p: &Pose) {
 }
 
 fn arms(c: &mut Checker, cfg: &CellConfig) {
+    for (side, arm) in [("left", &cfg.arms.left), ("right", &cfg.arms.right)] {
+        arm_backend(c, &format!("arms.{side}"), arm);
+        fr3_joints(c, &format!("arms.{side}.q_start"), &arm.q_start);
+    }
     let (l, r) = (&cfg.arms.left.base, &cfg.arms.right.base);
     pose(c, "arms.left.base", l);
     pose(c, "arms.right.base", r);
@@ -206,28 +241,60 @@ fn arms(c: &mut Checker, cfg: &CellConfig) {
     }
 }
 
-fn holding(c: &mut Checker, cfg: &CellConfig) {
-    for (name, q) in cfg.holding.in_order() {
-        for (j, v) in q.iter().enumerate() {
-            let (lo, hi) = (FR3_Q_LOWER[j], FR3_Q_UPPER[j]);
-            let key = format!("holding.{name}[{j}]");
-            let which = if v.is_nan() {
-                "is not a number".to_string()
-            } else if *v < lo {
-                format!("is below its lower limit {lo} rad")
-            } else if *v > hi {
-                format!("is above its upper limit {hi} rad")
-            } else {
-                continue;
-            };
+/// `backend` / `robot_ip` of `[arms.<side>]` (`key` = `arms.<side>`).
+fn arm_backend(c: &mut Checker, key: &str, arm: &ArmConfig) {
+    let ip_key = format!("{key}.robot_ip");
+    match &arm.robot_ip {
+        Some(ip) => {
+            if ip.parse::<std::net::Ipv4Addr>().is_err() {
+                c.push(
+                    ip_key.clone(),
+                    format!(
+                        "{ip_key} = {}: expected an IPv4 address such as \"172.16.0.2\" (the arm's control unit)",
+                        quoted(ip)
+                    ),
+                );
+            }
+        }
+        None if arm.backend == ArmBackend::Fci => {
             c.push(
-                key.clone(),
+                ip_key.clone(),
                 format!(
-                    "{key} = {v}: FR3 joint {} (index {j}) {which}; expected {lo}..={hi} (radians)",
-                    j + 1
+                    "{ip_key}: missing; required when {key}.backend = \"fci\" (the IPv4 address of the arm's control unit, e.g. \"172.16.0.2\")"
                 ),
             );
         }
+        None => {}
+    }
+}
+
+/// Each joint of `q` inside the FR3 limits; keys `key[j]`.
+fn fr3_joints(c: &mut Checker, key: &str, q: &[f64; 7]) {
+    for (j, v) in q.iter().enumerate() {
+        let (lo, hi) = (FR3_Q_LOWER[j], FR3_Q_UPPER[j]);
+        let key = format!("{key}[{j}]");
+        let which = if v.is_nan() {
+            "is not a number".to_string()
+        } else if *v < lo {
+            format!("is below its lower limit {lo} rad")
+        } else if *v > hi {
+            format!("is above its upper limit {hi} rad")
+        } else {
+            continue;
+        };
+        c.push(
+            key.clone(),
+            format!(
+                "{key} = {v}: FR3 joint {} (index {j}) {which}; expected {lo}..={hi} (radians)",
+                j + 1
+            ),
+        );
+    }
+}
+
+fn holding(c: &mut Checker, cfg: &CellConfig) {
+    for (name, q) in cfg.holding.in_order() {
+        fr3_joints(c, &format!("holding.{name}"), q);
     }
 }
 
@@ -340,6 +407,142 @@ fn supervisor(c: &mut Checker, cfg: &CellConfig) {
     );
 }
 
+fn torque_loop(c: &mut Checker, cfg: &CellConfig) {
+    let t = &cfg.torque_loop;
+    c.range_each("torque_loop.stiffness", &t.stiffness, 0.0, 3000.0, "Nm/rad");
+    c.range_each("torque_loop.damping", &t.damping, 0.0, 200.0, "Nm s/rad");
+    c.range_i(
+        "torque_loop.command_timeout_ms",
+        t.command_timeout_ms,
+        20,
+        5000,
+        "milliseconds",
+    );
+    c.range_i(
+        "torque_loop.stale_trajectory_ms",
+        t.stale_trajectory_ms,
+        1,
+        10_000,
+        "milliseconds",
+    );
+    c.range_f(
+        "torque_loop.max_tracking_error_rad",
+        t.max_tracking_error_rad,
+        0.001,
+        0.5,
+        "radians",
+    );
+    c.range_f(
+        "torque_loop.stop_limit_fraction",
+        t.stop_limit_fraction,
+        0.05,
+        1.0,
+        "fraction of the FR3 acceleration and jerk limits",
+    );
+    c.range_f(
+        "torque_loop.torque_limit_fraction",
+        t.torque_limit_fraction,
+        0.1,
+        1.0,
+        "fraction of the FR3 torque limits",
+    );
+    c.range_f(
+        "torque_loop.force_filter_hz",
+        t.force_filter_hz,
+        0.1,
+        500.0,
+        "hertz",
+    );
+
+    let rt = &t.realtime;
+    c.range_i(
+        "torque_loop.realtime.fifo_priority",
+        rt.fifo_priority,
+        0,
+        99,
+        "SCHED_FIFO priority; 0 = do not request SCHED_FIFO",
+    );
+    c.range_i(
+        "torque_loop.realtime.stack_prefault_kb",
+        rt.stack_prefault_kb,
+        0,
+        65_536,
+        "KiB",
+    );
+
+    let s = &t.stretch;
+    c.range_f_above(
+        "torque_loop.stretch.speed_m_s",
+        s.speed_m_s,
+        0.0,
+        0.25,
+        "metres per second",
+    );
+    c.range_f_above(
+        "torque_loop.stretch.force_threshold_n",
+        s.force_threshold_n,
+        0.0,
+        50.0,
+        "newtons",
+    );
+    c.range_f(
+        "torque_loop.stretch.max_distance_m",
+        s.max_distance_m,
+        0.1,
+        1.5,
+        "metres between the two TCPs",
+    );
+    c.range_f_above(
+        "torque_loop.stretch.acceleration_m_s2",
+        s.acceleration_m_s2,
+        0.0,
+        5.0,
+        "metres per second squared",
+    );
+}
+
+fn sim(c: &mut Checker, cfg: &CellConfig) {
+    let s = &cfg.sim;
+    c.range_f(
+        "sim.torque_noise_std_nm",
+        s.torque_noise_std_nm,
+        0.0,
+        1.0,
+        "Nm",
+    );
+    c.range_f(
+        "sim.friction_compensation_error",
+        s.friction_compensation_error,
+        0.0,
+        1.0,
+        "relative error",
+    );
+    c.range_i("sim.substeps", s.substeps, 1, 32, "substeps per 1 ms cycle");
+    c.range_i(
+        "sim.max_consecutive_lost",
+        s.max_consecutive_lost,
+        1,
+        1000,
+        "lost commands in a row",
+    );
+    let cl = &s.cloth;
+    c.range_f(
+        "sim.cloth.slack_length_m",
+        cl.slack_length_m,
+        0.05,
+        2.0,
+        "metres",
+    );
+    c.range_f(
+        "sim.cloth.stiffness_n_m",
+        cl.stiffness_n_m,
+        1.0,
+        10_000.0,
+        "N/m",
+    );
+    c.range_f("sim.cloth.thickness_m", cl.thickness_m, 0.0, 0.08, "metres");
+}
+
 fn processes(c: &mut Checker, cfg: &CellConfig) {
     if !cfg.processes.iter().any(|p| p.enabled) {
         c.push(
@@ -365,11 +568,13 @@ fn processes(c: &mut Checker, cfg: &CellConfig) {
         }
     }
 
-    // The graph: every subscription of an enabled process needs an enabled publisher.
+    // The graph: every subscription of an enabled process needs an enabled publisher,
+    // except for what the supervisor provides and the inputs operator tools may publish.
     let published: BTreeSet<&str> = cfg
         .enabled_processes()
         .flat_map(|p| p.publishes.iter().map(String::as_str))
         .chain(SUPERVISOR_SERVICES.iter().copied())
+        .chain(EXTERNAL_INPUT_SERVICES.iter().copied())
         .collect();
     for (i, p) in cfg.processes.iter().enumerate().filter(|(_, p)| p.enabled) {
         for (j, s) in p.subscribes.iter().enumerate() {

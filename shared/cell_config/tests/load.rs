@@ -65,7 +65,10 @@ fn shipped_file_loads_and_validates() {
     assert_eq!((c.camera.width, c.camera.height), (2208, 1242));
     assert!(c.camera.replay.looping);
     let names: Vec<&str> = c.processes.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["camera", "inference"]);
+    assert_eq!(
+        names,
+        ["camera", "inference", "torque_loop_left", "torque_loop_right"]
+    );
     assert_eq!(c.processes[0].binary, "cell-camera");
     assert_eq!(c.processes[1].binary, "cell-inference");
     assert_eq!(c.processes[1].subscribes, ["camera/frame"]);
@@ -379,10 +382,8 @@ fn subscriber_without_publisher() {
 
 #[test]
 fn no_enabled_process() {
-    let text = format!(
-        "{}enabled = false\n",
-        edited("enabled = true", "enabled = false")
-    );
+    let text = edited("enabled = true\n", "").replace("\nbinary = ", "\nenabled = false\nbinary = ");
+    assert_eq!(text.matches("enabled = false").count(), 4);
     let e = only_error(&text);
     assert_eq!(e.key, "process");
     assert_eq!(e.line, Some(line_of(&text, "[[process]]\n# Publishes")));

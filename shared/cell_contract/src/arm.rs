@@ -32,6 +32,63 @@ impl ArmId {
     }
 }
 
+/// What the torque loop is doing (stored as u32 in [`ArmState::mode`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum ArmMode {
+    /// Holding the last reference still (no trajectory, or one just finished).
+    Holding = 1,
+    /// Following an accepted trajectory.
+    Tracking = 2,
+    /// Decelerating within limits after a stop request or a silent commander.
+    Stopping = 3,
+    /// Running the stretch primitive.
+    Stretching = 4,
+    /// A fault is latched; the arm holds until the faults are cleared.
+    Faulted = 5,
+}
+
+impl ArmMode {
+    pub fn from_raw(raw: u32) -> Option<Self> {
+        use ArmMode::*;
+        [Holding, Tracking, Stopping, Stretching, Faulted].into_iter().find(|m| *m as u32 == raw)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ArmMode::Holding => "holding",
+            ArmMode::Tracking => "tracking",
+            ArmMode::Stopping => "stopping",
+            ArmMode::Stretching => "stretching",
+            ArmMode::Faulted => "faulted",
+        }
+    }
+}
+
+/// Loop timing over the last full one-second window, so a reader at any rate sees
+/// the same statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[repr(C)]
+pub struct LoopTiming {
+    /// Control ticks in the window, divided by its length: the loop's real rate.
+    pub rate_hz: f64,
+    /// Wake-up lateness (state received minus when it was due), nanoseconds.
+    pub lateness_p99_ns: u64,
+    pub lateness_max_ns: u64,
+    /// Time from state received to torque written, nanoseconds.
+    pub compute_p999_ns: u64,
+    pub compute_max_ns: u64,
+    /// Cumulative periods in which no torque reached the robot in time.
+    pub missed_deadlines: u64,
+}
+
+/// Real-time setup the torque loop obtained (bits of [`ArmState::realtime_flags`]).
+pub mod realtime_flags {
+    pub const FIFO: u32 = 1;
+    pub const MLOCKED: u32 = 2;
+    pub const PINNED: u32 = 4;
+}
+
 /// What the torque loop measured and did in one 1 kHz tick (plain data, like
 /// libfranka's RobotState).
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
@@ -42,36 +99,164 @@ pub struct ArmState {
     pub tick: u64,
     pub q: [f64; 7],
     pub dq: [f64; 7],
+    /// Reference the controller tracks this tick.
+    pub q_desired: [f64; 7],
     pub tau_measured: [f64; 7],
     /// Torque commanded this tick, without gravity (FCI semantics).
     pub tau_commanded: [f64; 7],
+    /// Estimated external joint torque (measured minus model).
+    pub tau_external: [f64; 7],
+    /// Estimated external force at the TCP, base frame, newtons (filtered).
+    pub force_tcp_n: [f64; 3],
+    _pad: f64,
     /// Franka Hand TCP in the arm base frame.
     pub base_from_tcp: Transform,
     pub gripper_width_m: f64,
-    /// Active trajectory id, 0 when holding.
+    /// 1 when the gripper holds an object (grasp succeeded and not released).
+    pub gripper_grasped: u32,
+    /// An [`ArmMode`] value.
+    pub mode: u32,
+    /// Active trajectory id, 0 when none.
     pub trajectory_id: u64,
-    /// Bit set of arm faults (the arm issue defines the bits).
+    /// Last trajectory id that ran to its end.
+    pub completed_trajectory_id: u64,
+    /// Bit set of [`crate::arm_faults`] latched faults.
     pub fault_flags: u32,
-    /// 1 while the arm holds position because its input went bad.
-    pub holding: u32,
-    /// Worst wake-up lateness over the last second, nanoseconds.
-    pub max_lateness_ns: u64,
+    /// Bit set of [`realtime_flags`].
+    pub realtime_flags: u32,
+    pub timing: LoopTiming,
 }
 
-/// A joint-space setpoint stream for direct moves outside a trajectory.
+impl ArmState {
+    pub fn zeroed() -> Self {
+        Self {
+            header: MessageHeader::new(0, 0),
+            tick: 0,
+            q: [0.0; 7],
+            dq: [0.0; 7],
+            q_desired: [0.0; 7],
+            tau_measured: [0.0; 7],
+            tau_commanded: [0.0; 7],
+            tau_external: [0.0; 7],
+            force_tcp_n: [0.0; 3],
+            _pad: 0.0,
+            base_from_tcp: Transform::IDENTITY,
+            gripper_width_m: 0.0,
+            gripper_grasped: 0,
+            mode: ArmMode::Holding as u32,
+            trajectory_id: 0,
+            completed_trajectory_id: 0,
+            fault_flags: 0,
+            realtime_flags: 0,
+            timing: LoopTiming::default(),
+        }
+    }
+
+    pub fn mode(&self) -> Option<ArmMode> {
+        ArmMode::from_raw(self.mode)
+    }
+}
+
+/// What an [`ArmCommand`] asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum ArmCommandKind {
+    /// "I am alive": feeds the command watchdog of a moving arm.
+    Keepalive = 1,
+    /// Controlled stop (decelerate within limits) and hold.
+    Stop = 2,
+    /// Clear latched faults (only this clears them) and hold where the arm is.
+    ClearFaults = 3,
+    /// Start the stretch primitive with [`ArmCommand::stretch`].
+    Stretch = 4,
+}
+
+impl ArmCommandKind {
+    pub fn from_raw(raw: u32) -> Option<Self> {
+        use ArmCommandKind::*;
+        [Keepalive, Stop, ClearFaults, Stretch].into_iter().find(|k| *k as u32 == raw)
+    }
+}
+
+/// Who sent an [`ArmCommand`]; the torque loop watches each commander separately.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum CommandSource {
+    Supervisor = 1,
+    /// Whoever publishes trajectories (the planner, or `cell arm move`).
+    Planner = 2,
+}
+
+impl CommandSource {
+    pub fn from_raw(raw: u32) -> Option<Self> {
+        use CommandSource::*;
+        [Supervisor, Planner].into_iter().find(|k| *k as u32 == raw)
+    }
+}
+
+/// Parameters of the stretch primitive: move the TCP along `direction_base` at
+/// `speed_m_s` until the estimated pulling force along the line exceeds
+/// `force_threshold_n` or the TCP has travelled `max_travel_m`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[repr(C)]
+pub struct StretchParams {
+    /// Unit vector in the arm base frame.
+    pub direction_base: [f64; 3],
+    pub speed_m_s: f64,
+    pub force_threshold_n: f64,
+    pub max_travel_m: f64,
+}
+
+/// Commands to a torque loop: keepalives, stop, fault reset, stretch.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
 pub struct ArmCommand {
     pub header: MessageHeader,
-    pub q_desired: [f64; 7],
-    pub dq_desired: [f64; 7],
+    /// An [`ArmCommandKind`] value.
+    pub kind: u32,
+    /// A [`CommandSource`] value.
+    pub source: u32,
+    pub stretch: StretchParams,
 }
 
 impl ArmCommand {
+    pub fn new(header: MessageHeader, kind: ArmCommandKind, source: CommandSource) -> Self {
+        Self { header, kind: kind as u32, source: source as u32, stretch: StretchParams::default() }
+    }
+
     pub fn validate(&self) -> Result<(), ContractError> {
+        const MSG: &str = "arm command";
         self.header.validate()?;
-        check_finite("arm command", "q_desired", &self.q_desired)?;
-        check_finite("arm command", "dq_desired", &self.dq_desired)
+        let kind = ArmCommandKind::from_raw(self.kind).ok_or_else(|| ContractError::InvalidField {
+            message: MSG,
+            field: "kind",
+            value: self.kind.to_string(),
+            expected: "1 (keepalive), 2 (stop), 3 (clear faults) or 4 (stretch)".into(),
+        })?;
+        CommandSource::from_raw(self.source).ok_or_else(|| ContractError::InvalidField {
+            message: MSG,
+            field: "source",
+            value: self.source.to_string(),
+            expected: "1 (supervisor) or 2 (planner)".into(),
+        })?;
+        if kind == ArmCommandKind::Stretch {
+            let s = &self.stretch;
+            check_finite(MSG, "stretch.direction_base", &s.direction_base)?;
+            check_finite(MSG, "stretch", &[s.speed_m_s, s.force_threshold_n, s.max_travel_m])?;
+            let norm = s.direction_base.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let checks: [(&'static str, f64, bool, &str); 4] = [
+                ("stretch.direction_base", norm, (norm - 1.0).abs() < 1e-6, "a unit vector"),
+                ("stretch.speed_m_s", s.speed_m_s, s.speed_m_s > 0.0 && s.speed_m_s <= 0.25, "0 < speed <= 0.25 m/s"),
+                ("stretch.force_threshold_n", s.force_threshold_n, s.force_threshold_n > 0.0 && s.force_threshold_n <= 50.0, "0 < force <= 50 N"),
+                ("stretch.max_travel_m", s.max_travel_m, s.max_travel_m > 0.0 && s.max_travel_m <= 1.0, "0 < travel <= 1 m"),
+            ];
+            for (field, value, ok, expected) in checks {
+                if !ok {
+                    return Err(ContractError::InvalidField { message: MSG, field, value: value.to_string(), expected: expected.into() });
+                }
+            }
+        }
+        Ok(())
     }
 }
 

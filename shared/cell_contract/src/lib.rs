@@ -6,6 +6,7 @@
 //! language (the ZED bridge is Python). Change a layout, bump [`CONTRACT_VERSION`].
 
 pub mod arm;
+pub mod arm_faults;
 pub mod candidates;
 pub mod clock;
 pub mod error;
@@ -22,7 +23,9 @@ pub mod supervisor;
 pub mod trajectory;
 pub mod version;
 
-pub use arm::{ArmCommand, ArmId, ArmState, GripperCommand};
+pub use arm::{
+    realtime_flags, ArmCommand, ArmCommandKind, ArmId, ArmMode, ArmState, CommandSource, GripperCommand, LoopTiming, StretchParams,
+};
 pub use candidates::{GraspCandidate, GraspCandidates, MAX_GRASP_CANDIDATES};
 pub use error::ContractError;
 pub use fields::{FieldChannel, FieldsHeader, MAX_FIELD_CHANNELS};

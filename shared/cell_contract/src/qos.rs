@@ -71,12 +71,42 @@ impl ServiceQos {
     pub const fn arm_state() -> Self {
         Self {
             max_publishers: 1,
-            max_subscribers: 4,
-            max_nodes: 6,
+            max_subscribers: 6,
+            max_nodes: 8,
             subscriber_buffer: 128,
             subscriber_max_borrowed: 2,
             history: 1,
             publisher_max_loans: 2,
+            safe_overflow: true,
+        }
+    }
+
+    /// Planner trajectories (~370 KB each): the planner and an operator tool publish,
+    /// the arm's torque loop (and a recorder) subscribe; only the newest matters.
+    pub const fn trajectory() -> Self {
+        Self {
+            max_publishers: 2,
+            max_subscribers: 2,
+            max_nodes: 6,
+            subscriber_buffer: 1,
+            subscriber_max_borrowed: 1,
+            history: 0,
+            publisher_max_loans: 1,
+            safe_overflow: true,
+        }
+    }
+
+    /// Arm commands and keepalives from the supervisor, the planner and tools. The
+    /// buffer absorbs a burst; a flood overwrites the oldest, never blocks anyone.
+    pub const fn arm_command() -> Self {
+        Self {
+            max_publishers: 6,
+            max_subscribers: 2,
+            max_nodes: 10,
+            subscriber_buffer: 64,
+            subscriber_max_borrowed: 1,
+            history: 0,
+            publisher_max_loans: 1,
             safe_overflow: true,
         }
     }

@@ -31,6 +31,18 @@ pub struct JointTrajectory {
 }
 
 impl JointTrajectory {
+    /// No points; fill `points[..count]` and set `count`. (370 KB: box it.)
+    pub fn empty() -> Self {
+        Self {
+            header: MessageHeader::new(0, 0),
+            trajectory_id: 0,
+            start_monotonic_ns: 0,
+            count: 0,
+            _reserved: 0,
+            points: [TrajectoryPoint::default(); MAX_TRAJECTORY_POINTS],
+        }
+    }
+
     pub fn as_slice(&self) -> &[TrajectoryPoint] {
         &self.points[..(self.count as usize).min(MAX_TRAJECTORY_POINTS)]
     }

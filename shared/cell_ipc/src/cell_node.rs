@@ -1,7 +1,8 @@
 use core::fmt::Debug;
 
 use cell_contract::{
-    qos::ServiceQos, FrameHeader, HealthMessage, ServiceNames, SupervisorStatus,
+    qos::ServiceQos, ArmCommand, ArmId, ArmState, FrameHeader, GripperCommand, HealthMessage, JointTrajectory, ServiceNames,
+    SupervisorStatus,
     CONTRACT_VERSION, CONTRACT_VERSION_ATTRIBUTE, FRAME_PAYLOAD_ALIGNMENT,
 };
 use iceoryx2::port::listener::Listener;
@@ -23,10 +24,21 @@ pub type HealthPublisher = Publisher<ipc::Service, HealthMessage, ()>;
 pub type HealthSubscriber = Subscriber<ipc::Service, HealthMessage, ()>;
 pub type StatusPublisher = Publisher<ipc::Service, SupervisorStatus, ()>;
 pub type StatusSubscriber = Subscriber<ipc::Service, SupervisorStatus, ()>;
+pub type ArmStatePublisher = Publisher<ipc::Service, ArmState, ()>;
+pub type ArmStateSubscriber = Subscriber<ipc::Service, ArmState, ()>;
+pub type TrajectoryPublisher = Publisher<ipc::Service, JointTrajectory, ()>;
+pub type TrajectorySubscriber = Subscriber<ipc::Service, JointTrajectory, ()>;
+pub type ArmCommandPublisher = Publisher<ipc::Service, ArmCommand, ()>;
+pub type ArmCommandSubscriber = Subscriber<ipc::Service, ArmCommand, ()>;
+pub type GripperCommandPublisher = Publisher<ipc::Service, GripperCommand, ()>;
+pub type GripperCommandSubscriber = Subscriber<ipc::Service, GripperCommand, ()>;
 pub type ControlNotifier = Notifier<ipc::Service>;
 pub type ControlListener = Listener<ipc::Service>;
 
 const STATUS_QOS: ServiceQos = ServiceQos::latest_value(4);
+const ARM_STATE_QOS: ServiceQos = ServiceQos::arm_state();
+const TRAJECTORY_QOS: ServiceQos = ServiceQos::trajectory();
+const ARM_COMMAND_QOS: ServiceQos = ServiceQos::arm_command();
 
 /// One process's membership in a cell: its iceoryx2 node and the cell's names.
 pub struct CellNode {
@@ -150,6 +162,39 @@ impl CellNode {
 
     pub fn status_subscriber(&self) -> Result<StatusSubscriber, IpcError> {
         self.fixed_subscriber(&self.names.supervisor_status(), &STATUS_QOS)
+    }
+
+    pub fn arm_state_publisher(&self, arm: ArmId) -> Result<ArmStatePublisher, IpcError> {
+        self.fixed_publisher(&self.names.arm_state(arm), &ARM_STATE_QOS)
+    }
+
+    pub fn arm_state_subscriber(&self, arm: ArmId) -> Result<ArmStateSubscriber, IpcError> {
+        self.fixed_subscriber(&self.names.arm_state(arm), &ARM_STATE_QOS)
+    }
+
+    pub fn trajectory_publisher(&self, arm: ArmId) -> Result<TrajectoryPublisher, IpcError> {
+        self.fixed_publisher(&self.names.trajectory(arm), &TRAJECTORY_QOS)
+    }
+
+    pub fn trajectory_subscriber(&self, arm: ArmId) -> Result<TrajectorySubscriber, IpcError> {
+        self.fixed_subscriber(&self.names.trajectory(arm), &TRAJECTORY_QOS)
+    }
+
+    pub fn arm_command_publisher(&self, arm: ArmId) -> Result<ArmCommandPublisher, IpcError> {
+        self.fixed_publisher(&self.names.arm_command(arm), &ARM_COMMAND_QOS)
+    }
+
+    pub fn arm_command_subscriber(&self, arm: ArmId) -> Result<ArmCommandSubscriber, IpcError> {
+        self.fixed_subscriber(&self.names.arm_command(arm), &ARM_COMMAND_QOS)
+    }
+
+    /// Gripper commands are rare: the arm-command QoS fits them.
+    pub fn gripper_command_publisher(&self, arm: ArmId) -> Result<GripperCommandPublisher, IpcError> {
+        self.fixed_publisher(&self.names.gripper_command(arm), &ARM_COMMAND_QOS)
+    }
+
+    pub fn gripper_command_subscriber(&self, arm: ArmId) -> Result<GripperCommandSubscriber, IpcError> {
+        self.fixed_subscriber(&self.names.gripper_command(arm), &ARM_COMMAND_QOS)
     }
 
     /// Event service named like the pub-sub service it signals (iceoryx2 keys

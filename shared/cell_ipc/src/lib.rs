@@ -11,7 +11,8 @@ mod service_listing;
 mod shm_budget;
 
 pub use cell_node::{
-    CellNode, ControlListener, ControlNotifier, FramePublisher, FrameSubscriber, HealthPublisher,
+    ArmCommandPublisher, ArmCommandSubscriber, ArmStatePublisher, ArmStateSubscriber, GripperCommandPublisher,
+    GripperCommandSubscriber, TrajectoryPublisher, TrajectorySubscriber, CellNode, ControlListener, ControlNotifier, FramePublisher, FrameSubscriber, HealthPublisher,
     HealthSubscriber, StatusPublisher, StatusSubscriber,
 };
 pub use error::IpcError;

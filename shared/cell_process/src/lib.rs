@@ -1,6 +1,8 @@
 //! What every process of the cell does the same way at start-up and shutdown, so
 //! each binary's `main` is only its own wiring.
 
+pub mod realtime;
+
 use std::path::PathBuf;
 
 use cell_config::LoadedConfig;

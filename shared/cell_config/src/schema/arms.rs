@@ -14,8 +14,47 @@ pub struct ArmsConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArmConfig {
+    /// What drives the arm (default: [`ArmBackend::Sim`]).
+    #[serde(default)]
+    pub backend: ArmBackend,
+    /// IPv4 address of the arm's control unit; required when `backend = "fci"`, and
+    /// checked to be an IPv4 address wherever it is given. Use [`ArmConfig::robot_addr`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot_ip: Option<String>,
+    /// Joint configuration (radians, joints 1..=7) the simulated arm starts in; also the
+    /// arm's home. Inside [`crate::FR3_Q_LOWER`]..=[`crate::FR3_Q_UPPER`].
+    pub q_start: [f64; 7],
     /// Pose of the arm's base (link0) in the world frame.
     pub base: Pose,
+}
+
+impl ArmConfig {
+    /// [`Self::robot_ip`] parsed; `None` when absent or not an IPv4 address (a
+    /// validated config with `backend = "fci"` always has one).
+    pub fn robot_addr(&self) -> Option<std::net::Ipv4Addr> {
+        self.robot_ip.as_deref().and_then(|s| s.parse().ok())
+    }
+}
+
+/// `arms.<side>.backend`: what drives an arm.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ArmBackend {
+    /// The simulated arm (configured by `[sim]`); needs no hardware.
+    #[default]
+    Sim,
+    /// The real FR3 through the Franka Control Interface at `robot_ip`.
+    Fci,
+}
+
+impl ArmBackend {
+    /// The TOML spelling: `"sim"` or `"fci"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ArmBackend::Sim => "sim",
+            ArmBackend::Fci => "fci",
+        }
+    }
 }
 
 /// `[holding]`: the left (holding) arm's joint configurations of Algorithm 1, radians,

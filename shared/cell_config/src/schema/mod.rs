@@ -9,14 +9,18 @@ mod camera;
 mod pose;
 mod process;
 mod qos;
+mod sim;
 mod supervisor;
+mod torque_loop;
 
-pub use arms::{ArmConfig, ArmsConfig, HoldingConfig};
+pub use arms::{ArmBackend, ArmConfig, ArmsConfig, HoldingConfig};
 pub use camera::{CameraConfig, CameraSource, Intrinsics, ReplayConfig};
 pub use pose::Pose;
 pub use process::ProcessConfig;
 pub use qos::{FrameQos, HealthQos, QosConfig};
+pub use sim::{ClothConfig, SimConfig};
 pub use supervisor::SupervisorConfig;
+pub use torque_loop::{RealtimeConfig, StretchConfig, TorqueLoopConfig};
 
 use serde::{Deserialize, Serialize};
 
@@ -30,6 +34,8 @@ pub struct CellConfig {
     pub holding: HoldingConfig,
     pub qos: QosConfig,
     pub supervisor: SupervisorConfig,
+    pub torque_loop: TorqueLoopConfig,
+    pub sim: SimConfig,
     /// The process graph, in start order (`[[process]]` tables).
     #[serde(rename = "process")]
     pub processes: Vec<ProcessConfig>,

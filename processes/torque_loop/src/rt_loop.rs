@@ -1,0 +1,209 @@
+//! One tick of the torque loop: read the robot, take new inputs without blocking,
+//! control, write, publish. Nothing here allocates, locks or logs; reports go to
+//! [`LoopShared`].
+
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+
+use arm_control::{ArmController, LoopStatistics, TickOutput};
+use cell_contract::{clock::monotonic_ns, ArmState, LoopTiming, MessageHeader, Transform};
+use cell_ipc::{ArmCommandSubscriber, ArmStatePublisher, ArmStateSubscriber, TrajectorySubscriber};
+use fr3_hardware::sim::ClothSpring;
+use fr3_hardware::{ArmInterface, RobotState};
+use nalgebra::{Isometry3, Point3};
+
+use crate::arm_backend::ArmBackend;
+use crate::loop_shared::{LoopEvent, LoopShared};
+
+/// Commands taken per tick at most: a flooding publisher costs a bounded slice of
+/// the tick, and the buffer's overflow drops its oldest messages.
+const MAX_COMMANDS_PER_TICK: usize = 16;
+
+pub struct RtPorts {
+    pub state: ArmStatePublisher,
+    pub trajectory: TrajectorySubscriber,
+    pub command: ArmCommandSubscriber,
+    /// The other arm's state: in simulation, where the cloth's other end is.
+    pub partner: Option<ArmStateSubscriber>,
+}
+
+/// The simulated cloth between the two grippers, in this arm's base frame.
+pub struct ClothLink {
+    /// This arm's base from the partner arm's base (both from rt_config).
+    pub base_from_partner_base: Isometry3<f64>,
+    pub slack_length_m: f64,
+    pub stiffness_n_m: f64,
+}
+
+pub struct RtLoop {
+    arm: ArmBackend,
+    controller: ArmController,
+    ports: RtPorts,
+    shared: Arc<LoopShared>,
+    cloth: Option<ClothLink>,
+    stats: LoopStatistics,
+    realtime_flags: u32,
+    sequence: u64,
+    tick: u64,
+    partner_tcp: Option<([f64; 3], bool)>,
+    last_lost: u64,
+}
+
+impl RtLoop {
+    pub fn new(arm: ArmBackend, controller: ArmController, ports: RtPorts, shared: Arc<LoopShared>, cloth: Option<ClothLink>, realtime_flags: u32) -> Self {
+        Self {
+            arm,
+            controller,
+            ports,
+            shared,
+            cloth,
+            stats: LoopStatistics::default(),
+            realtime_flags,
+            sequence: 0,
+            tick: 0,
+            partner_tcp: None,
+            last_lost: 0,
+        }
+    }
+
+    pub fn controller(&self) -> &ArmController {
+        &self.controller
+    }
+
+    /// Runs until shutdown was requested and the arm holds, or the backend fails.
+    pub fn run(&mut self) {
+        let mut stop_sent = false;
+        loop {
+            if self.shared.shutdown_requested.load(Ordering::Relaxed) && !stop_sent {
+                self.controller.request_stop();
+                stop_sent = true;
+            }
+            if !self.tick_once() {
+                break;
+            }
+            if stop_sent && self.controller.is_at_rest() {
+                break;
+            }
+        }
+        self.shared.finished.store(true, Ordering::Release);
+    }
+
+    /// One tick; false when the backend failed and the loop must end.
+    pub fn tick_once(&mut self) -> bool {
+        let robot = match self.arm.read() {
+            Ok(r) => r,
+            Err(_) => {
+                self.shared.report(LoopEvent::BackendError);
+                return false;
+            }
+        };
+        let woke_ns = monotonic_ns();
+        self.take_inputs(woke_ns);
+        if self.controller.take_recovery_request() && self.arm.recover().is_err() {
+            self.shared.report(LoopEvent::RecoveryFailed);
+        }
+        let out = self.controller.update(&robot, woke_ns);
+        if self.arm.write(&out.tau).is_err() {
+            self.shared.report(LoopEvent::BackendError);
+            return false;
+        }
+        let compute_ns = monotonic_ns().saturating_sub(woke_ns);
+        self.stats.record(woke_ns, robot.lateness_ns, compute_ns);
+        if out.new_faults != 0 {
+            self.shared.report(LoopEvent::FaultsRaised(out.new_faults));
+        }
+        self.update_cloth(&robot);
+        self.publish(&robot, &out);
+        true
+    }
+
+    fn take_inputs(&mut self, now_ns: u64) {
+        let shared = &self.shared;
+        for _ in 0..MAX_COMMANDS_PER_TICK {
+            match self.ports.command.receive() {
+                Ok(Some(sample)) => {
+                    shared.inputs_received.fetch_add(1, Ordering::Relaxed);
+                    if let Err(r) = self.controller.on_command(&sample, now_ns) {
+                        shared.inputs_rejected.fetch_add(1, Ordering::Relaxed);
+                        shared.report(LoopEvent::Rejected(r));
+                    }
+                }
+                _ => break,
+            }
+        }
+        if let Ok(Some(sample)) = self.ports.trajectory.receive() {
+            shared.inputs_received.fetch_add(1, Ordering::Relaxed);
+            if let Err(r) = self.controller.on_trajectory(&sample, now_ns) {
+                shared.inputs_rejected.fetch_add(1, Ordering::Relaxed);
+                shared.report(LoopEvent::Rejected(r));
+            }
+        }
+        if let Some(partner) = &self.ports.partner {
+            // Keep only the newest partner state.
+            while let Ok(Some(sample)) = partner.receive() {
+                self.partner_tcp = Some((sample.base_from_tcp.translation(), sample.gripper_grasped != 0));
+            }
+        }
+    }
+
+    fn update_cloth(&mut self, _robot: &RobotState) {
+        let Some(link) = &self.cloth else { return };
+        let grasped = self.shared.gripper_grasped.load(Ordering::Relaxed);
+        let spring = match self.partner_tcp {
+            Some((tcp, partner_grasped)) if grasped && partner_grasped => {
+                let p = link.base_from_partner_base * Point3::new(tcp[0], tcp[1], tcp[2]);
+                Some(ClothSpring { partner_tcp_base: [p.x, p.y, p.z], slack_length_m: link.slack_length_m, stiffness_n_m: link.stiffness_n_m })
+            }
+            _ => None,
+        };
+        self.arm.set_cloth(spring);
+    }
+
+    fn publish(&mut self, robot: &RobotState, out: &TickOutput) {
+        self.tick += 1;
+        let window = self.stats.last_window();
+        let missed = robot.lost_commands;
+        if missed != self.last_lost {
+            self.shared.missed_deadlines.store(missed, Ordering::Relaxed);
+            self.last_lost = missed;
+        }
+        let tcp = fr3_model::tcp_pose(&robot.q).to_homogeneous();
+        let mut column_major = [0.0; 16];
+        column_major.copy_from_slice(tcp.as_slice());
+        let mut state = ArmState::zeroed();
+        state.header = MessageHeader::new(self.sequence, monotonic_ns());
+        state.tick = self.tick;
+        state.q = robot.q;
+        state.dq = robot.dq;
+        state.q_desired = out.reference.q;
+        state.tau_measured = robot.tau_measured;
+        state.tau_commanded = out.tau;
+        state.tau_external = out.tau_external;
+        state.force_tcp_n = out.force_tcp_n;
+        state.base_from_tcp = Transform { column_major };
+        state.gripper_width_m = self.shared.gripper_width_m();
+        state.gripper_grasped = u32::from(self.shared.gripper_grasped.load(Ordering::Relaxed));
+        state.mode = out.mode as u32;
+        state.trajectory_id = out.trajectory_id;
+        state.completed_trajectory_id = out.completed_trajectory_id;
+        state.fault_flags = out.faults;
+        state.realtime_flags = self.realtime_flags;
+        state.timing = LoopTiming {
+            rate_hz: window.rate_hz,
+            lateness_p99_ns: window.lateness_p99_ns,
+            lateness_max_ns: window.lateness_max_ns,
+            compute_p999_ns: window.compute_p999_ns,
+            compute_max_ns: window.compute_max_ns,
+            missed_deadlines: missed,
+        };
+        if let Ok(sample) = self.ports.state.loan_uninit() {
+            if sample.write_payload(state).send().is_ok() {
+                self.sequence += 1;
+                self.shared.states_published.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        self.shared.ticks.store(self.tick, Ordering::Relaxed);
+        self.shared.mode.store(out.mode as u32, Ordering::Relaxed);
+        self.shared.faults.store(out.faults, Ordering::Relaxed);
+    }
+}
