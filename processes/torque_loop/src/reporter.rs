@@ -31,6 +31,7 @@ pub fn run(config: ReporterConfig, shared: Arc<LoopShared>) -> anyhow::Result<()
     health.event(HealthEvent::Started, &counters, "")?;
     let mut next_heartbeat = Instant::now();
     let mut reported_drops = 0;
+    let mut reported_missed = 0;
     while !shared.finished.load(Ordering::Acquire) {
         if SignalHandler::termination_requested() {
             tracing::info!("termination requested: stopping the arm, then exiting");
@@ -50,6 +51,12 @@ pub fn run(config: ReporterConfig, shared: Arc<LoopShared>) -> anyhow::Result<()
         if dropped != reported_drops {
             tracing::warn!("{} loop events dropped (input flood)", dropped - reported_drops);
             reported_drops = dropped;
+        }
+        let missed = shared.missed_deadlines.load(Ordering::Relaxed);
+        if missed != reported_missed {
+            // Throttled by the poll period, like ros2_control's overrun warnings.
+            tracing::warn!(tick = shared.ticks.load(Ordering::Relaxed), "{} robot periods got no command in time", missed - reported_missed);
+            reported_missed = missed;
         }
         if Instant::now() >= next_heartbeat {
             cell_process::heartbeat(&mut health, &counters);

@@ -13,6 +13,9 @@ pub struct JointImpedance {
     pub stiffness: [f64; 7],
     /// Nm s/rad.
     pub damping: [f64; 7],
+    /// Reflected rotor inertia per joint, kg m^2: the drives accelerate it too, and
+    /// the rigid-body model does not contain it.
+    pub armature: [f64; 7],
 }
 
 impl JointImpedance {
@@ -25,7 +28,8 @@ impl JointImpedance {
             tau[j] = self.stiffness[j] * (reference.q[j] - q[j])
                 + self.damping[j] * (reference.dq[j] - dq[j])
                 + inverse_dynamics[j]
-                - gravity[j];
+                - gravity[j]
+                + self.armature[j] * reference.ddq[j];
         }
         tau
     }
@@ -38,7 +42,7 @@ mod tests {
     #[test]
     fn at_rest_on_the_reference_it_commands_nothing() {
         let model = Fr3Model::with_franka_hand();
-        let imp = JointImpedance { stiffness: [600.0; 7], damping: [50.0; 7] };
+        let imp = JointImpedance { stiffness: [600.0; 7], damping: [50.0; 7], armature: [0.0; 7] };
         let q = [0.1, -0.5, 0.2, -2.0, 0.1, 1.6, 0.7];
         let r = JointReference { q, dq: [0.0; 7], ddq: [0.0; 7] };
         let tau = imp.torque(&model, &q, &[0.0; 7], &r);
@@ -48,7 +52,7 @@ mod tests {
     #[test]
     fn spring_pulls_toward_the_reference() {
         let model = Fr3Model::with_franka_hand();
-        let imp = JointImpedance { stiffness: [600.0; 7], damping: [50.0; 7] };
+        let imp = JointImpedance { stiffness: [600.0; 7], damping: [50.0; 7], armature: [0.0; 7] };
         let q = [0.1, -0.5, 0.2, -2.0, 0.1, 1.6, 0.7];
         let mut r = JointReference { q, dq: [0.0; 7], ddq: [0.0; 7] };
         r.q[3] += 0.01;
@@ -59,7 +63,7 @@ mod tests {
     #[test]
     fn feed_forward_is_the_model_acceleration_torque() {
         let model = Fr3Model::with_franka_hand();
-        let imp = JointImpedance { stiffness: [0.0; 7], damping: [0.0; 7] };
+        let imp = JointImpedance { stiffness: [0.0; 7], damping: [0.0; 7], armature: [0.0; 7] };
         let q = [0.3, -0.2, 0.1, -1.8, -0.2, 1.9, 0.4];
         let mut ddq = [0.0; 7];
         ddq[1] = 2.0;

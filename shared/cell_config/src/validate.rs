@@ -80,7 +80,10 @@ impl Checker {
     /// `key = value: expected > lo and <= hi (what)`: a range open at its lower end.
     fn range_f_above(&mut self, key: &str, v: f64, lo: f64, hi: f64, what: &str) {
         if !(v > lo && v <= hi) {
-            self.push(key, format!("{key} = {v}: expected > {lo} and <= {hi} ({what})"));
+            self.push(
+                key,
+                format!("{key} = {v}: expected > {lo} and <= {hi} ({what})"),
+            );
         }
     }
 
@@ -245,16 +248,14 @@ fn arms(c: &mut Checker, cfg: &CellConfig) {
 fn arm_backend(c: &mut Checker, key: &str, arm: &ArmConfig) {
     let ip_key = format!("{key}.robot_ip");
     match &arm.robot_ip {
-        Some(ip) => {
-            if ip.parse::<std::net::Ipv4Addr>().is_err() {
-                c.push(
-                    ip_key.clone(),
-                    format!(
-                        "{ip_key} = {}: expected an IPv4 address such as \"172.16.0.2\" (the arm's control unit)",
-                        quoted(ip)
-                    ),
-                );
-            }
+        Some(ip) if ip.parse::<std::net::Ipv4Addr>().is_err() => {
+            c.push(
+                ip_key.clone(),
+                format!(
+                    "{ip_key} = {}: expected an IPv4 address such as \"172.16.0.2\" (the arm's control unit)",
+                    quoted(ip)
+                ),
+            );
         }
         None if arm.backend == ArmBackend::Fci => {
             c.push(
@@ -264,7 +265,7 @@ fn arm_backend(c: &mut Checker, key: &str, arm: &ArmConfig) {
                 ),
             );
         }
-        None => {}
+        _ => {}
     }
 }
 
@@ -592,10 +593,28 @@ fn processes(c: &mut Checker, cfg: &CellConfig) {
     }
 
     // Capacity of the services whose QoS this file sets.
-    let frame_subscribers = cfg.enabled_processes().filter(|p| p.subscribes_service(FRAME_SERVICE));
-    check_capacity(c, "qos.frame.max_subscribers", cfg.qos.frame.max_subscribers, "subscribe to", FRAME_SERVICE, frame_subscribers);
-    let health_publishers = cfg.enabled_processes().filter(|p| p.publishes_service(HEALTH_SERVICE));
-    check_capacity(c, "qos.health.max_publishers", cfg.qos.health.max_publishers, "publish", HEALTH_SERVICE, health_publishers);
+    let frame_subscribers = cfg
+        .enabled_processes()
+        .filter(|p| p.subscribes_service(FRAME_SERVICE));
+    check_capacity(
+        c,
+        "qos.frame.max_subscribers",
+        cfg.qos.frame.max_subscribers,
+        "subscribe to",
+        FRAME_SERVICE,
+        frame_subscribers,
+    );
+    let health_publishers = cfg
+        .enabled_processes()
+        .filter(|p| p.publishes_service(HEALTH_SERVICE));
+    check_capacity(
+        c,
+        "qos.health.max_publishers",
+        cfg.qos.health.max_publishers,
+        "publish",
+        HEALTH_SERVICE,
+        health_publishers,
+    );
 }
 
 fn process_fields(c: &mut Checker, key: &str, p: &ProcessConfig) {

@@ -67,7 +67,12 @@ fn shipped_file_loads_and_validates() {
     let names: Vec<&str> = c.processes.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(
         names,
-        ["camera", "inference", "torque_loop_left", "torque_loop_right"]
+        [
+            "camera",
+            "inference",
+            "torque_loop_left",
+            "torque_loop_right"
+        ]
     );
     assert_eq!(c.processes[0].binary, "cell-camera");
     assert_eq!(c.processes[1].binary, "cell-inference");
@@ -382,7 +387,8 @@ fn subscriber_without_publisher() {
 
 #[test]
 fn no_enabled_process() {
-    let text = edited("enabled = true\n", "").replace("\nbinary = ", "\nenabled = false\nbinary = ");
+    let text =
+        edited("enabled = true\n", "").replace("\nbinary = ", "\nenabled = false\nbinary = ");
     assert_eq!(text.matches("enabled = false").count(), 4);
     let e = only_error(&text);
     assert_eq!(e.key, "process");

@@ -73,7 +73,10 @@ fn embedded_default_has_the_documented_values() {
     );
 
     let t = &c.torque_loop;
-    assert_eq!(t.stiffness, [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]);
+    assert_eq!(
+        t.stiffness,
+        [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]
+    );
     assert_eq!(t.damping, [50.0, 50.0, 50.0, 50.0, 20.0, 20.0, 10.0]);
     assert_eq!(t.command_timeout_ms, 200);
     assert_eq!(t.command_timeout(), Duration::from_millis(200));
@@ -361,7 +364,9 @@ fn range_messages_read_as_documented() {
     let line = line_of(&text, "command_timeout_ms = 10");
     assert_eq!(
         only_error(&text).to_string(),
-        format!("{FILE}:{line}: torque_loop.command_timeout_ms = 10: expected 20..=5000 (milliseconds)")
+        format!(
+            "{FILE}:{line}: torque_loop.command_timeout_ms = 10: expected 20..=5000 (milliseconds)"
+        )
     );
 
     let text = edited("stiffness = [600.0,", "stiffness = [3000.5,");
@@ -499,7 +504,8 @@ fn wrong_types_in_the_new_keys() {
     let e = only_error(&text);
     assert_eq!(e.key, "torque_loop.stiffness");
     assert!(
-        e.message.contains("expected an array of length 7, got 6 elements"),
+        e.message
+            .contains("expected an array of length 7, got 6 elements"),
         "{}",
         e.message
     );
@@ -527,10 +533,7 @@ fn fci_backend_without_robot_ip_fails_naming_the_key() {
 
 #[test]
 fn robot_ip_that_is_not_an_ipv4_address_fails_naming_the_key() {
-    let text = edited(
-        RIGHT_BACKEND,
-        "backend = \"fci\"\nrobot_ip = \"not-an-ip\"",
-    );
+    let text = edited(RIGHT_BACKEND, "backend = \"fci\"\nrobot_ip = \"not-an-ip\"");
     let e = only_error(&text);
     assert_eq!(e.key, "arms.right.robot_ip");
     let line = line_of(&text, "robot_ip = \"not-an-ip\"");
@@ -542,7 +545,10 @@ fn robot_ip_that_is_not_an_ipv4_address_fails_naming_the_key() {
     // An IPv6 address, or one with a port, is not accepted either; nor is a bad one
     // with the simulated backend.
     for bad in ["\"::1\"", "\"172.16.0.2:1337\"", "\"172.16.0.256\""] {
-        let text = edited(RIGHT_BACKEND, &format!("backend = \"sim\"\nrobot_ip = {bad}"));
+        let text = edited(
+            RIGHT_BACKEND,
+            &format!("backend = \"sim\"\nrobot_ip = {bad}"),
+        );
         let e = only_error(&text);
         assert_eq!(e.key, "arms.right.robot_ip", "{bad}");
     }
@@ -550,10 +556,7 @@ fn robot_ip_that_is_not_an_ipv4_address_fails_naming_the_key() {
 
 #[test]
 fn fci_backend_with_robot_ip_loads() {
-    let text = edited(
-        LEFT_BACKEND,
-        "backend = \"fci\"\nrobot_ip = \"172.16.0.2\"",
-    );
+    let text = edited(LEFT_BACKEND, "backend = \"fci\"\nrobot_ip = \"172.16.0.2\"");
     let c = loads(&text);
     assert_eq!(c.arms.left.backend, ArmBackend::Fci);
     assert_eq!(c.arms.left.backend.as_str(), "fci");
