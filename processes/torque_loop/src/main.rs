@@ -9,15 +9,14 @@ use anyhow::Context;
 use arm_control::ArmController;
 use cell_config::ArmBackend as ArmBackendKind;
 use cell_contract::{realtime_flags, ArmId};
-use cell_ipc::CellNode;
 use cell_process::{realtime, systemd, ProcessArgs};
 use clap::Parser;
 use fr3_hardware::sim::SimFr3;
 use fr3_hardware::{ArmInterface, GripperInterface, Pacing, SimGripper, SimGripperConfig};
 use fr3_model::Fr3Model;
 use torque_loop::reporter::ReporterConfig;
-use torque_loop::rt_loop::{RtLoop, RtPorts};
-use torque_loop::{gripper_worker, reporter, ArmBackend, LoopShared, TorqueLoopSettings};
+use torque_loop::rt_loop::RtLoop;
+use torque_loop::{gripper_worker, reporter, ArmBackend, IoBridge, LoopShared, TorqueLoopSettings};
 
 #[derive(Parser)]
 #[command(about = "The 1 kHz torque loop of one FR3 arm")]
@@ -51,13 +50,6 @@ fn run(args: Args, process: String) -> anyhow::Result<()> {
         ArmBackendKind::Fci => connect_fci(&settings)?,
     };
 
-    let node = CellNode::create(&cell, &process)?;
-    let ports = RtPorts {
-        state: node.arm_state_publisher(arm)?,
-        trajectory: node.trajectory_subscriber(arm)?,
-        command: node.arm_command_subscriber(arm)?,
-        partner: if backend.is_simulated() { Some(node.arm_state_subscriber(other(arm))?) } else { None },
-    };
     let shared = Arc::new(LoopShared::default());
 
     // Helper threads start before the real-time set-up: threads inherit SCHED_FIFO.
@@ -72,6 +64,23 @@ fn run(args: Args, process: String) -> anyhow::Result<()> {
             realtime_warnings: warnings_rx,
         };
         std::thread::Builder::new().name("reporter".into()).spawn(move || reporter::run(config, shared))?
+    };
+    let io_thread = {
+        let (opened_tx, opened_rx) = std::sync::mpsc::channel();
+        let (shared, cell, process, with_partner) = (shared.clone(), cell.clone(), process.clone(), backend.is_simulated());
+        let thread = std::thread::Builder::new().name("io".into()).spawn(move || {
+            match IoBridge::open(&cell, &process, arm, with_partner, shared) {
+                Ok(bridge) => {
+                    let _ = opened_tx.send(Ok(()));
+                    bridge.run();
+                }
+                Err(e) => {
+                    let _ = opened_tx.send(Err(e));
+                }
+            }
+        })?;
+        opened_rx.recv().context("the io thread ended before opening its ports")??;
+        thread
     };
     let gripper_thread = {
         let (shared, cell, process) = (shared.clone(), cell.clone(), process.clone());
@@ -90,20 +99,14 @@ fn run(args: Args, process: String) -> anyhow::Result<()> {
     let first = backend.read().context("reading the first robot state")?;
     let controller = ArmController::new(settings.controller, model, first.q);
     let cloth = backend.is_simulated().then_some(settings.cloth);
-    let mut rt = RtLoop::new(backend, controller, ports, shared, cloth, flags);
+    let mut rt = RtLoop::new(backend, controller, shared, cloth, flags);
     systemd::ready();
     rt.run();
     systemd::stopping();
+    io_thread.join().map_err(|_| anyhow::anyhow!("io thread panicked"))?;
     reporter.join().map_err(|_| anyhow::anyhow!("reporter thread panicked"))??;
     gripper_thread.join().map_err(|_| anyhow::anyhow!("gripper thread panicked"))??;
     Ok(())
-}
-
-fn other(arm: ArmId) -> ArmId {
-    match arm {
-        ArmId::Left => ArmId::Right,
-        ArmId::Right => ArmId::Left,
-    }
 }
 
 #[cfg(feature = "fci")]

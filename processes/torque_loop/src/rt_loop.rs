@@ -1,13 +1,13 @@
 //! One tick of the torque loop: read the robot, take new inputs without blocking,
-//! control, write, publish. Nothing here allocates, locks or logs; reports go to
-//! [`LoopShared`].
+//! control, write, queue the state. Besides the arm's own read/write this touches
+//! only [`LoopShared`] (atomics, lock-free queues): nothing allocates, locks, logs or
+//! makes a syscall; the I/O thread ([`crate::io_bridge`]) talks to iceoryx2.
 
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 use arm_control::{ArmController, LoopStatistics, TickOutput};
 use cell_contract::{clock::monotonic_ns, ArmState, LoopTiming, MessageHeader, Transform};
-use cell_ipc::{ArmCommandSubscriber, ArmStatePublisher, ArmStateSubscriber, TrajectorySubscriber};
 use fr3_hardware::sim::ClothSpring;
 use fr3_hardware::{ArmInterface, RobotState};
 use nalgebra::{Isometry3, Point3};
@@ -16,16 +16,8 @@ use crate::arm_backend::ArmBackend;
 use crate::loop_shared::{LoopEvent, LoopShared};
 
 /// Commands taken per tick at most: a flooding publisher costs a bounded slice of
-/// the tick, and the buffer's overflow drops its oldest messages.
+/// the tick.
 const MAX_COMMANDS_PER_TICK: usize = 16;
-
-pub struct RtPorts {
-    pub state: ArmStatePublisher,
-    pub trajectory: TrajectorySubscriber,
-    pub command: ArmCommandSubscriber,
-    /// The other arm's state: in simulation, where the cloth's other end is.
-    pub partner: Option<ArmStateSubscriber>,
-}
 
 /// The simulated cloth between the two grippers, in this arm's base frame.
 pub struct ClothLink {
@@ -38,30 +30,26 @@ pub struct ClothLink {
 pub struct RtLoop {
     arm: ArmBackend,
     controller: ArmController,
-    ports: RtPorts,
     shared: Arc<LoopShared>,
     cloth: Option<ClothLink>,
     stats: LoopStatistics,
     realtime_flags: u32,
     sequence: u64,
     tick: u64,
-    partner_tcp: Option<([f64; 3], bool)>,
     last_lost: u64,
 }
 
 impl RtLoop {
-    pub fn new(arm: ArmBackend, controller: ArmController, ports: RtPorts, shared: Arc<LoopShared>, cloth: Option<ClothLink>, realtime_flags: u32) -> Self {
+    pub fn new(arm: ArmBackend, controller: ArmController, shared: Arc<LoopShared>, cloth: Option<ClothLink>, realtime_flags: u32) -> Self {
         Self {
             arm,
             controller,
-            ports,
             shared,
             cloth,
             stats: LoopStatistics::default(),
             realtime_flags,
             sequence: 0,
             tick: 0,
-            partner_tcp: None,
             last_lost: 0,
         }
     }
@@ -120,36 +108,24 @@ impl RtLoop {
     fn take_inputs(&mut self, now_ns: u64) {
         let shared = &self.shared;
         for _ in 0..MAX_COMMANDS_PER_TICK {
-            match self.ports.command.receive() {
-                Ok(Some(sample)) => {
-                    shared.inputs_received.fetch_add(1, Ordering::Relaxed);
-                    if let Err(r) = self.controller.on_command(&sample, now_ns) {
-                        shared.inputs_rejected.fetch_add(1, Ordering::Relaxed);
-                        shared.report(LoopEvent::Rejected(r));
-                    }
-                }
-                _ => break,
-            }
-        }
-        if let Ok(Some(sample)) = self.ports.trajectory.receive() {
+            let Some(command) = shared.commands.pop() else { break };
             shared.inputs_received.fetch_add(1, Ordering::Relaxed);
-            if let Err(r) = self.controller.on_trajectory(&sample, now_ns) {
+            if let Err(r) = self.controller.on_command(&command, now_ns) {
                 shared.inputs_rejected.fetch_add(1, Ordering::Relaxed);
                 shared.report(LoopEvent::Rejected(r));
             }
         }
-        if let Some(partner) = &self.ports.partner {
-            // Keep only the newest partner state.
-            while let Ok(Some(sample)) = partner.receive() {
-                self.partner_tcp = Some((sample.base_from_tcp.translation(), sample.gripper_grasped != 0));
-            }
+        let controller = &mut self.controller;
+        if let Some(Err(r)) = shared.trajectory.take(|t| controller.on_trajectory(t, now_ns)) {
+            shared.inputs_rejected.fetch_add(1, Ordering::Relaxed);
+            shared.report(LoopEvent::Rejected(r));
         }
     }
 
     fn update_cloth(&mut self, _robot: &RobotState) {
         let Some(link) = &self.cloth else { return };
         let grasped = self.shared.gripper_grasped.load(Ordering::Relaxed);
-        let spring = match self.partner_tcp {
+        let spring = match self.shared.partner.load() {
             Some((tcp, partner_grasped)) if grasped && partner_grasped => {
                 let p = link.base_from_partner_base * Point3::new(tcp[0], tcp[1], tcp[2]);
                 Some(ClothSpring { partner_tcp_base: [p.x, p.y, p.z], slack_length_m: link.slack_length_m, stiffness_n_m: link.stiffness_n_m })
@@ -196,12 +172,10 @@ impl RtLoop {
             compute_max_ns: window.compute_max_ns,
             missed_deadlines: missed,
         };
-        if let Ok(sample) = self.ports.state.loan_uninit() {
-            if sample.write_payload(state).send().is_ok() {
-                self.sequence += 1;
-                self.shared.states_published.fetch_add(1, Ordering::Relaxed);
-            }
+        if self.shared.states.push(state).is_err() {
+            self.shared.states_dropped.fetch_add(1, Ordering::Relaxed);
         }
+        self.sequence += 1;
         self.shared.ticks.store(self.tick, Ordering::Relaxed);
         self.shared.mode.store(out.mode as u32, Ordering::Relaxed);
         self.shared.faults.store(out.faults, Ordering::Relaxed);

@@ -84,7 +84,7 @@ pub struct TickOutput {
     pub completed_trajectory_id: u64,
     pub force_tcp_n: [f64; 3],
     pub tau_external: [f64; 7],
-    /// Faults this tick newly raised (for the error event).
+    /// Faults latched since the previous tick (for the error event).
     pub new_faults: u32,
 }
 
@@ -112,6 +112,8 @@ pub struct ArmController {
     last_tick: Option<u64>,
     last_q: [f64; 7],
     last_dq: [f64; 7],
+    /// Faults already announced in a [`TickOutput::new_faults`].
+    faults_reported: u32,
 }
 
 impl ArmController {
@@ -140,6 +142,7 @@ impl ArmController {
             last_tick: None,
             last_q: q_initial,
             last_dq: [0.0; 7],
+            faults_reported: 0,
             config,
         }
     }
@@ -285,7 +288,6 @@ impl ArmController {
 
     /// One robot tick: reference for this period and the torque that tracks it.
     pub fn update(&mut self, robot: &RobotState, now_ns: u64) -> TickOutput {
-        let before = self.faults.active();
         let elapsed = match self.last_tick {
             Some(t) => robot.robot_tick.saturating_sub(t).clamp(1, MAX_CATCH_UP_PERIODS),
             None => 1,
@@ -301,7 +303,7 @@ impl ArmController {
             self.hold = JointReference { q: robot.q, dq: [0.0; 7], ddq: [0.0; 7] };
             self.reference = self.hold;
             self.filter.reset();
-            return self.output([0.0; 7], before);
+            return self.output([0.0; 7]);
         }
 
         if self.is_moving() && self.commanders_alive(now_ns).is_err() {
@@ -348,7 +350,7 @@ impl ArmController {
         let gravity = self.model.gravity(&robot.q);
         let tau = self.filter.apply(&desired, &gravity);
         self.force.update(&self.model, &robot.q, &robot.dq, &self.reference.ddq, &robot.tau_measured);
-        self.output(tau, before)
+        self.output(tau)
     }
 
     fn track(&mut self, tick: u64) -> JointReference {
@@ -364,8 +366,10 @@ impl ArmController {
         r
     }
 
-    fn output(&self, tau: [f64; 7], faults_before: u32) -> TickOutput {
+    fn output(&mut self, tau: [f64; 7]) -> TickOutput {
         let faults = self.faults.active();
+        let new_faults = faults & !self.faults_reported;
+        self.faults_reported = faults;
         TickOutput {
             tau,
             reference: self.reference,
@@ -375,7 +379,7 @@ impl ArmController {
             completed_trajectory_id: self.completed_trajectory_id,
             force_tcp_n: self.force.force(),
             tau_external: self.force.tau_external(),
-            new_faults: faults & !faults_before,
+            new_faults,
         }
     }
 }

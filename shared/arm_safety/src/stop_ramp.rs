@@ -426,7 +426,10 @@ mod tests {
         };
         ramp.start(reference);
         for dt in [f64::NAN, -1.0, 0.0, f64::INFINITY] {
-            assert_eq!(ramp.step(dt), ramp.state());
+            // Compared by bits: the NaN position never equals itself.
+            let (before, after) = (ramp.state(), ramp.step(dt));
+            let bits = |r: JointReference| [r.q, r.dq, r.ddq].map(|a| a.map(f64::to_bits));
+            assert_eq!(bits(after), bits(before));
         }
         let mut ticks = 0;
         while !ramp.is_at_rest() {

@@ -75,7 +75,7 @@ fn embedded_default_has_the_documented_values() {
     let t = &c.torque_loop;
     assert_eq!(
         t.stiffness,
-        [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]
+        [600.0, 600.0, 600.0, 600.0, 300.0, 250.0, 150.0]
     );
     assert_eq!(t.damping, [50.0, 50.0, 50.0, 50.0, 20.0, 20.0, 10.0]);
     assert_eq!(t.command_timeout_ms, 200);
@@ -498,7 +498,7 @@ fn wrong_types_in_the_new_keys() {
     assert_eq!(e.key, "torque_loop.damping[1]");
 
     let text = edited(
-        "stiffness = [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]",
+        "stiffness = [600.0, 600.0, 600.0, 600.0, 300.0, 250.0, 150.0]",
         "stiffness = [600.0, 600.0, 600.0, 600.0, 250.0, 150.0]",
     );
     let e = only_error(&text);

@@ -300,6 +300,34 @@ impl Drop for OwnedRobot {
     }
 }
 
+/// The calling thread's real-time scheduling (SCHED_FIFO / SCHED_RR and priority),
+/// saved around `Robot::new`, which raises the thread to the maximum FIFO priority.
+struct RealtimeSched {
+    policy: libc::c_int,
+    param: libc::sched_param,
+}
+
+impl RealtimeSched {
+    /// `None` when the thread does not run a real-time policy (then franka-rs's
+    /// choice stays, as libfranka intends).
+    fn of_current_thread() -> Option<Self> {
+        let mut policy: libc::c_int = 0;
+        // SAFETY: plain C struct, all-zero is valid.
+        let mut param: libc::sched_param = unsafe { std::mem::zeroed() };
+        // SAFETY: valid pointers; pthread_self() is always a valid thread.
+        let rc = unsafe { libc::pthread_getschedparam(libc::pthread_self(), &mut policy, &mut param) };
+        (rc == 0 && (policy == libc::SCHED_FIFO || policy == libc::SCHED_RR)).then_some(Self { policy, param })
+    }
+
+    fn restore(&self) {
+        // SAFETY: valid pointer; a policy/priority the thread already had.
+        let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), self.policy, &self.param) };
+        if rc != 0 {
+            tracing::warn!(rc, "could not restore the thread's real-time priority after connecting to the FR3");
+        }
+    }
+}
+
 fn arm_error(context: &str, e: FrankaError) -> ArmError {
     match e {
         FrankaError::Network(message) => ArmError::Connection(format!("{context}: {message}")),
