@@ -215,10 +215,10 @@ pub(crate) fn check_force(force_n: f64) -> Result<(), GripperError> {
 
 /// Grasp tolerances `>= 0` (NaN rejected).
 pub(crate) fn check_epsilons(epsilon_inner_m: f64, epsilon_outer_m: f64) -> Result<(), GripperError> {
-    if !(epsilon_inner_m >= 0.0) {
+    if epsilon_inner_m.is_nan() || epsilon_inner_m < 0.0 {
         return Err(GripperError::InvalidCommand { field: "epsilon_inner_m", value: epsilon_inner_m, expected: "a tolerance >= 0 m" });
     }
-    if !(epsilon_outer_m >= 0.0) {
+    if epsilon_outer_m.is_nan() || epsilon_outer_m < 0.0 {
         return Err(GripperError::InvalidCommand { field: "epsilon_outer_m", value: epsilon_outer_m, expected: "a tolerance >= 0 m" });
     }
     Ok(())

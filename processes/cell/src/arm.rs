@@ -249,8 +249,7 @@ pub fn stretch(cell: &str, config: &cell_config::CellConfig) -> anyhow::Result<E
     let mut started = [false; 2];
     loop {
         for (i, ports) in arms.iter_mut().enumerate() {
-            ports.drain()?;
-            if ports.latest.is_some_and(|s| s.mode == ArmMode::Stretching as u32) {
+            if ports.drain()?.iter().any(|s| s.mode == ArmMode::Stretching as u32) {
                 started[i] = true;
             }
         }

@@ -15,6 +15,12 @@
 
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+// Safety comparisons are written `!(x <= limit)` on purpose: a NaN fails them and is
+// rejected, where `x > limit` would let it pass. That is the clearest form here.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Per-joint loops index several parallel `[f64; 7]` arrays (value, limits, margins) by
+// the same `j`, which also names the joint in errors; zipped iterators read worse.
+#![allow(clippy::needless_range_loop)]
 
 pub mod command_watchdog;
 pub mod fault_latch;

@@ -70,7 +70,7 @@ impl StopRamp {
 
     /// A ramp decelerating at most `DDQ_MAX · limit_fraction` with jerk at most
     /// `DDDQ_MAX · limit_fraction`. The fraction is clamped to
-    /// [[`Self::MIN_LIMIT_FRACTION`], 1]; NaN gives the default. Starts at rest at q = 0
+    /// `MIN_LIMIT_FRACTION..=1` ([`Self::MIN_LIMIT_FRACTION`]); NaN gives the default. Starts at rest at q = 0
     /// until [`Self::start`] is called.
     pub fn new(limit_fraction: f64) -> Self {
         let f = if limit_fraction.is_nan() {
@@ -365,7 +365,7 @@ mod tests {
             let mut ticks = 0;
             while !ramp.is_at_rest() {
                 // Jittered period, with occasional lost packets (2-5 ms).
-                let dt = if rng.next() % 50 == 0 { 2e-3 + 3e-3 * rng.unit() } else { 0.9e-3 + 0.2e-3 * rng.unit() };
+                let dt = if rng.next().is_multiple_of(50) { 2e-3 + 3e-3 * rng.unit() } else { 0.9e-3 + 0.2e-3 * rng.unit() };
                 let out = ramp.step(dt);
                 for j in 0..7 {
                     assert!(out.dq[j].abs() <= previous.dq[j].abs());
@@ -390,7 +390,7 @@ mod tests {
             let q: [f64; 7] = core::array::from_fn(|j| Q_LOWER[j] + (Q_UPPER[j] - Q_LOWER[j]) * rng.unit());
             let (lo, hi) = velocity_limits(&q);
             let mut reference = JointReference::at_rest(q);
-            reference.dq = core::array::from_fn(|j| if rng.next() % 2 == 0 { hi[j] } else { lo[j] });
+            reference.dq = core::array::from_fn(|j| if rng.next().is_multiple_of(2) { hi[j] } else { lo[j] });
             reference.ddq = core::array::from_fn(|j| DDQ_MAX[j] * rng.signed());
             let mut wrist_only = reference;
             for j in 4..7 {

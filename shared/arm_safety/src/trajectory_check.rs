@@ -35,13 +35,13 @@ pub struct TrajectoryCheck {
     /// magnitude, and the robot checks them exactly.
     pub limit_margin: f64,
     /// Largest position inconsistency between consecutive points,
-    /// |q[i+1] - q[i] - (dq[i] + dq[i+1])/2 · dt|, rad (default 1e-3).
+    /// `|q[i+1] - q[i] - (dq[i] + dq[i+1])/2 · dt|`, rad (default 1e-3).
     ///
     /// The trapezoid rule is exact to `dt³/12 · |jerk|`: 4e-4 rad for 10 ms sampling
     /// at the full 5000 rad/s³, so a smooth trajectory within limits always passes.
     pub continuity_tolerance_rad: f64,
     /// Largest velocity inconsistency between consecutive points,
-    /// |dq[i+1] - dq[i] - (ddq[i] + ddq[i+1])/2 · dt|, rad/s (default 1e-2).
+    /// `|dq[i+1] - dq[i] - (ddq[i] + ddq[i+1])/2 · dt|`, rad/s (default 1e-2).
     ///
     /// Smooth (spline, quintic) trajectories are exact to `dt³/12 · |snap|`, below 1e-3
     /// rad/s at 10 ms sampling for any snap under 1e4 rad/s⁴. 1e-2 rad/s still catches
@@ -154,7 +154,7 @@ pub enum TrajectoryRejection {
         /// The allowed magnitude, rad/s².
         limit: f64,
     },
-    /// |ddq[i] - ddq[i-1]| / dt above `DDDQ_MAX · limit_margin`.
+    /// `|ddq[i] - ddq[i-1]| / dt` above `DDDQ_MAX · limit_margin`.
     JerkLimit {
         /// Index of the later point of the pair.
         point: usize,

@@ -103,7 +103,7 @@ fn embedded_default_has_the_documented_values() {
     assert_eq!(s.friction_compensation_error, 0.2);
     assert_eq!(s.substeps, 4);
     assert_eq!(s.max_consecutive_lost, 20);
-    assert_eq!(s.cloth.slack_length_m, 0.6);
+    assert_eq!(s.cloth.slack_length_m, 0.8);
     assert_eq!(s.cloth.stiffness_n_m, 200.0);
     assert_eq!(s.cloth.thickness_m, 0.004);
 
@@ -306,12 +306,12 @@ fn every_new_range_names_its_key_and_line() {
             "sim.max_consecutive_lost",
         ),
         (
-            "slack_length_m = 0.6",
+            "slack_length_m = 0.8",
             "slack_length_m = 0.01",
             "sim.cloth.slack_length_m",
         ),
         (
-            "slack_length_m = 0.6",
+            "slack_length_m = 0.8",
             "slack_length_m = 2.5",
             "sim.cloth.slack_length_m",
         ),

@@ -251,7 +251,19 @@ impl CellNode {
         } else if service == self.names.supervisor_status() {
             builder.publish_subscribe::<SupervisorStatus>().open().ok().map(counts)
         } else {
-            None
+            let arm = ArmId::ALL.into_iter().find(|a| {
+                [self.names.arm_state(*a), self.names.arm_command(*a), self.names.trajectory(*a), self.names.gripper_command(*a)]
+                    .contains(&service.to_owned())
+            })?;
+            if service == self.names.arm_state(arm) {
+                builder.publish_subscribe::<ArmState>().open().ok().map(counts)
+            } else if service == self.names.arm_command(arm) {
+                builder.publish_subscribe::<ArmCommand>().open().ok().map(counts)
+            } else if service == self.names.trajectory(arm) {
+                builder.publish_subscribe::<JointTrajectory>().open().ok().map(counts)
+            } else {
+                builder.publish_subscribe::<GripperCommand>().open().ok().map(counts)
+            }
         }
     }
 }

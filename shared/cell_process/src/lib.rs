@@ -13,10 +13,10 @@ use cell_ipc::{HealthCounters, HealthReporter};
 #[derive(Debug, Clone, clap::Args)]
 pub struct ProcessArgs {
     /// Cell name: the prefix of every service; overrides `cell.name` of the config.
-    #[arg(long)]
+    #[arg(long, global = true)]
     pub name: Option<String>,
     /// Cell description (TOML); default: the embedded rt_config/cell.toml.
-    #[arg(long)]
+    #[arg(long, global = true)]
     pub config: Option<PathBuf>,
 }
 

@@ -2,13 +2,15 @@
 //! `ActiveTorqueControl::read_once` / `write_once` (libfranka `startTorqueControl`).
 //!
 //! Behaviour worth knowing before running it:
-//! - **Threads.** `Robot::new` raises the *calling* thread to SCHED_FIFO (maximum
-//!   priority, libfranka's rule) and the torque-control handle is `!Send` (it holds
-//!   franka-rs's control lock guard), so [`FciArm`] is `!Send`: construct it on the
-//!   real-time thread that will call `read`/`write`. If that thread already runs
-//!   SCHED_FIFO/SCHED_RR (the cell's systemd unit or the loop set it), its policy and
-//!   priority are restored after connecting, so the cell's priority plan (SPEC §6:
-//!   above 89 only for very short paths) wins over franka-rs's "maximum priority".
+//! - **Threads.** The torque-control handle is `!Send` (it holds franka-rs's control
+//!   lock guard), so [`FciArm`] is `!Send`: construct it on the real-time thread that
+//!   will call `read`/`write`. `Robot::new` raises the *calling* thread to the maximum
+//!   SCHED_FIFO priority (libfranka's rule); [`FciArm::connect`] keeps its check
+//!   (`realtime = true` fails without the right to do so or without PREEMPT_RT) but
+//!   puts the thread's policy and priority back as they were, so the cell's own
+//!   real-time set-up (systemd `CPUSchedulingPriority=`, `cell_process::realtime`;
+//!   SPEC §6: above 89 only for very short paths) decides, and threads spawned after
+//!   `connect` do not inherit priority 99.
 //! - **Torque shaping.** `ActiveTorqueControl` applies neither libfranka's rate limiter
 //!   nor its low-pass filter (as in libfranka). [`FciArm::write`] re-applies them the
 //!   way libfranka's `control()` loop does (`convertTorques`): optional first-order
@@ -99,14 +101,15 @@ impl FciArm {
     /// PREEMPT_RT kernel, `/sys/kernel/realtime` = 1, or without the right to set
     /// SCHED_FIFO); `false` is `kIgnore` (runs anyway; for bench tests only).
     /// Blocks until the robot runs the torque controller; the first command should be
-    /// zero torque. Call it on the thread that will run the loop (see the module doc).
+    /// zero torque. Call it on the thread that will run the loop; it leaves that
+    /// thread's scheduling as it found it (see the module doc).
     pub fn connect(address: &str, realtime: bool) -> Result<Self, ArmError> {
         Self::connect_with(address, realtime, FciOptions::default())
     }
 
     pub fn connect_with(address: &str, realtime: bool, options: FciOptions) -> Result<Self, ArmError> {
         let config = if realtime { RealtimeConfig::Enforce } else { RealtimeConfig::Ignore };
-        let caller_sched = RealtimeSched::of_current_thread();
+        let caller_sched = ThreadSched::of_current_thread();
         let robot = Robot::new(address, config).map_err(|e| arm_error(&format!("connect to {address}"), e))?;
         if let Some(sched) = caller_sched {
             sched.restore();
@@ -167,7 +170,7 @@ impl FciArm {
         self.fault_message = Some(message);
     }
 
-    fn to_state(&mut self, state: &franka::RobotState, running: bool) -> RobotState {
+    fn accept_state(&mut self, state: &franka::RobotState, running: bool) -> RobotState {
         let time_ms = state.time.as_millis();
         let first = *self.first_time_ms.get_or_insert(time_ms);
         let robot_tick = time_ms.saturating_sub(first);
@@ -220,7 +223,7 @@ impl ArmInterface for FciArm {
     fn read(&mut self) -> Result<RobotState, ArmError> {
         if let Some(control) = self.control.as_mut() {
             match control.read_once() {
-                Ok((state, _period)) => return Ok(self.to_state(&state, true)),
+                Ok((state, _period)) => return Ok(self.accept_state(&state, true)),
                 Err(FrankaError::Control(abort)) => {
                     let bits = reflex_bits(&abort.last_motion_errors);
                     tracing::error!(reflexes = bits, "FR3 motion aborted: {}", abort.message);
@@ -230,7 +233,7 @@ impl ArmInterface for FciArm {
             }
         }
         let state = self.robot.get().read_once().map_err(|e| arm_error("read state", e))?;
-        Ok(self.to_state(&state, false))
+        Ok(self.accept_state(&state, false))
     }
 
     fn write(&mut self, tau: &[f64; 7]) -> Result<(), ArmError> {
@@ -300,30 +303,28 @@ impl Drop for OwnedRobot {
     }
 }
 
-/// The calling thread's real-time scheduling (SCHED_FIFO / SCHED_RR and priority),
-/// saved around `Robot::new`, which raises the thread to the maximum FIFO priority.
-struct RealtimeSched {
+/// The calling thread's scheduling policy and priority, saved around `Robot::new`,
+/// which raises the thread to the maximum SCHED_FIFO priority.
+struct ThreadSched {
     policy: libc::c_int,
     param: libc::sched_param,
 }
 
-impl RealtimeSched {
-    /// `None` when the thread does not run a real-time policy (then franka-rs's
-    /// choice stays, as libfranka intends).
+impl ThreadSched {
     fn of_current_thread() -> Option<Self> {
         let mut policy: libc::c_int = 0;
         // SAFETY: plain C struct, all-zero is valid.
         let mut param: libc::sched_param = unsafe { std::mem::zeroed() };
         // SAFETY: valid pointers; pthread_self() is always a valid thread.
         let rc = unsafe { libc::pthread_getschedparam(libc::pthread_self(), &mut policy, &mut param) };
-        (rc == 0 && (policy == libc::SCHED_FIFO || policy == libc::SCHED_RR)).then_some(Self { policy, param })
+        (rc == 0).then_some(Self { policy, param })
     }
 
     fn restore(&self) {
         // SAFETY: valid pointer; a policy/priority the thread already had.
         let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), self.policy, &self.param) };
         if rc != 0 {
-            tracing::warn!(rc, "could not restore the thread's real-time priority after connecting to the FR3");
+            tracing::warn!(rc, "could not restore the thread's scheduling after connecting to the FR3");
         }
     }
 }

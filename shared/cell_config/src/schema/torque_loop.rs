@@ -11,8 +11,8 @@ pub struct TorqueLoopConfig {
     pub stiffness: [f64; 7],
     /// Joint damping of the impedance law, Nm s/rad, joints 1..=7, each 0..=200.
     pub damping: [f64; 7],
-    /// Milliseconds, 20..=5000: a moving arm makes a controlled stop when neither the
-    /// supervisor nor the planner sent a keepalive for this long.
+    /// Milliseconds, 20..=5000: a moving arm makes a controlled stop when the
+    /// supervisor or the planner sent no keepalive for this long.
     pub command_timeout_ms: u64,
     /// Milliseconds, 1..=10000: a trajectory older than this (by its stamp) is rejected.
     pub stale_trajectory_ms: u64,
