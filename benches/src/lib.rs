@@ -18,6 +18,7 @@ pub mod output;
 pub mod pacing;
 pub mod protocol;
 pub mod stats;
+pub mod torque_loop_timing;
 pub mod transport;
 pub mod uds_handoff;
 pub mod wire;

@@ -8,6 +8,7 @@ pub struct Summary {
     pub min_us: f64,
     pub median_us: f64,
     pub p99_us: f64,
+    pub p999_us: f64,
     pub max_us: f64,
 }
 
@@ -25,6 +26,7 @@ impl Summary {
             min_us: us(sorted[0]),
             median_us: us(nearest_rank(&sorted, 0.50)),
             p99_us: us(nearest_rank(&sorted, 0.99)),
+            p999_us: us(nearest_rank(&sorted, 0.999)),
             max_us: us(sorted[sorted.len() - 1]),
         })
     }

@@ -10,6 +10,9 @@ use std::time::{Duration, Instant};
 use cell_contract::{ProcessRunState, ProcessStatus, SupervisorStatus};
 use cell_ipc::{CellNode, StatusSubscriber};
 
+mod arm_rig;
+pub use arm_rig::{arms_only_config, ArmWatch, TestPlanner};
+
 pub fn shared_samples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/icra2024")
 }
@@ -42,13 +45,24 @@ pub struct RunningCell {
 
 impl RunningCell {
     pub fn start(name: &str, extra: &[&str]) -> Self {
-        let child = Command::new(bin("cell"))
-            .args(["up", "--sim", "--quiet", "--name", name])
-            .args(extra)
-            .stdout(Stdio::null())
-            .spawn()
-            .expect("starting cell up");
+        use std::os::unix::process::CommandExt;
+        let mut command = Command::new(bin("cell"));
+        command.args(["up", "--sim", "--quiet", "--name", name]).args(extra).stdout(Stdio::null());
+        // SAFETY: prctl is async-signal-safe. An aborted test (no Drop) must not leave
+        // a cell with 1 kHz SCHED_FIFO loops running behind.
+        unsafe {
+            command.pre_exec(|| {
+                libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
+                Ok(())
+            })
+        };
+        let child = command.spawn().expect("starting cell up");
         Self { name: name.to_owned(), child: Some(child), watch: StatusWatch::new(name) }
+    }
+
+    /// The supervisor's pid.
+    pub fn pid(&self) -> u32 {
+        self.child.as_ref().expect("running").id()
     }
 
     pub fn status(&mut self) -> Option<SupervisorStatus> {

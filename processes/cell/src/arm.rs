@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use arm_control::point_to_point::{append_quintic, standard_test_trajectory};
 use cell_contract::{
-    arm_faults, ArmCommand, ArmCommandKind, ArmId, ArmMode, ArmState, CommandSource, GripperCommand, JointTrajectory, MessageHeader,
+    arm_faults, commander_flags, ArmCommand, ArmCommandKind, ArmId, ArmMode, ArmState, CommandSource, GripperCommand, JointTrajectory, MessageHeader,
     StretchParams, MAX_TRAJECTORY_POINTS,
 };
 use cell_ipc::{ArmCommandPublisher, ArmStateSubscriber, CellNode};
@@ -52,6 +52,24 @@ impl ArmPorts {
                 return Ok(s);
             }
             anyhow::ensure!(start.elapsed() < Duration::from_secs(3), "no state from the {} arm's torque loop (is the cell up?)", self.arm.name());
+            std::thread::sleep(POLL);
+        }
+    }
+
+    /// A motion starts only while the supervisor's keepalives arrive (a torque loop
+    /// that just started may not have one yet).
+    fn wait_supervisor(&mut self) -> anyhow::Result<ArmState> {
+        let start = Instant::now();
+        loop {
+            self.drain()?;
+            if let Some(s) = self.latest.filter(|s| s.commanders & commander_flags::SUPERVISOR != 0) {
+                return Ok(s);
+            }
+            anyhow::ensure!(
+                start.elapsed() < Duration::from_secs(3),
+                "the {} arm hears no supervisor keepalives: is `cell up` running for this cell?",
+                self.arm.name()
+            );
             std::thread::sleep(POLL);
         }
     }
@@ -107,7 +125,7 @@ pub fn move_arm(cell: &str, arm: ArmId, goal: Option<[f64; 7]>, limit_fraction: 
     let node = CellNode::create(cell, &format!("arm-tool-{}", std::process::id()))?;
     let mut ports = ArmPorts::open(&node, arm)?;
     let trajectories = node.trajectory_publisher(arm)?;
-    let start = ports.wait_state()?;
+    let start = ports.wait_supervisor()?;
     let points = match goal {
         Some(goal) => {
             let mut p = Vec::new();
@@ -118,13 +136,13 @@ pub fn move_arm(cell: &str, arm: ArmId, goal: Option<[f64; 7]>, limit_fraction: 
     };
     anyhow::ensure!(points.len() <= MAX_TRAJECTORY_POINTS, "move too long: {} points (max {MAX_TRAJECTORY_POINTS})", points.len());
     let id = (cell_contract::clock::unix_ns() / 1000) ^ u64::from(std::process::id());
-    let mut message = Box::new(JointTrajectory::empty());
+    let mut message = JointTrajectory::new_boxed();
     message.trajectory_id = id;
     message.count = points.len() as u32;
     message.points[..points.len()].copy_from_slice(&points);
     ports.send(ArmCommandKind::Keepalive, StretchParams::default())?;
     message.header = MessageHeader::now(0);
-    trajectories.send_copy(*message).map_err(|e| anyhow::anyhow!("sending the trajectory: {e:?}"))?;
+    cell_ipc::send_trajectory(&trajectories, &message)?;
 
     let duration = points.last().map_or(0.0, |p| p.time_from_start_s);
     let began = Instant::now();
@@ -227,7 +245,7 @@ pub fn stretch(cell: &str, config: &cell_config::CellConfig) -> anyhow::Result<E
         let t = s.base_from_tcp.translation();
         base_pose(config, arm) * Point3::new(t[0], t[1], t[2])
     };
-    let states = [arms[0].wait_state()?, arms[1].wait_state()?];
+    let states = [arms[0].wait_supervisor()?, arms[1].wait_supervisor()?];
     let tcps = [world_tcp(ArmId::Left, &states[0]), world_tcp(ArmId::Right, &states[1])];
     let distance = (tcps[0] - tcps[1]).norm();
     let s = &config.torque_loop.stretch;

@@ -84,8 +84,8 @@ impl IoBridge {
         }
         if self.pending.is_none() {
             if let Ok(Some(sample)) = self.ports.trajectory.receive() {
-                let mut copy = Box::new(cell_contract::JointTrajectory::empty());
-                *copy = *sample.payload();
+                let mut copy = cell_contract::JointTrajectory::new_boxed();
+                copy.copy_from(sample.payload());
                 self.pending = Some(copy);
             }
         }

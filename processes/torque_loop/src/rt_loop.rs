@@ -7,7 +7,7 @@ use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 use arm_control::{ArmController, LoopStatistics, TickOutput};
-use cell_contract::{clock::monotonic_ns, ArmState, LoopTiming, MessageHeader, Transform};
+use cell_contract::{arm_faults, clock::monotonic_ns, ArmState, LoopTiming, MessageHeader, Transform};
 use fr3_hardware::sim::ClothSpring;
 use fr3_hardware::{ArmInterface, RobotState};
 use nalgebra::{Isometry3, Point3};
@@ -18,6 +18,8 @@ use crate::loop_shared::{LoopEvent, LoopShared};
 /// Commands taken per tick at most: a flooding publisher costs a bounded slice of
 /// the tick.
 const MAX_COMMANDS_PER_TICK: usize = 16;
+/// Ticks the arm holds still after a shutdown stop before the loop ends.
+pub const SETTLE_TICKS: u32 = 500;
 
 /// The simulated cloth between the two grippers, in this arm's base frame.
 pub struct ClothLink {
@@ -36,6 +38,8 @@ pub struct RtLoop {
     realtime_flags: u32,
     sequence: u64,
     tick: u64,
+    /// (wake-up lateness, compute) of the last tick, nanoseconds.
+    last_timing: (u64, u64),
     last_lost: u64,
 }
 
@@ -50,6 +54,7 @@ impl RtLoop {
             realtime_flags,
             sequence: 0,
             tick: 0,
+            last_timing: (0, 0),
             last_lost: 0,
         }
     }
@@ -58,9 +63,16 @@ impl RtLoop {
         &self.controller
     }
 
-    /// Runs until shutdown was requested and the arm holds, or the backend fails.
+    /// Wake-up lateness and compute time of the last tick, nanoseconds (benchmarks).
+    pub fn last_tick_timing(&self) -> (u64, u64) {
+        self.last_timing
+    }
+
+    /// Runs until shutdown was requested and the arm has stopped and held still for
+    /// [`SETTLE_TICKS`] (so the brakes close on a resting arm), or the backend fails.
     pub fn run(&mut self) {
         let mut stop_sent = false;
+        let mut at_rest_ticks = 0;
         loop {
             if self.shared.shutdown_requested.load(Ordering::Relaxed) && !stop_sent {
                 self.controller.request_stop();
@@ -69,7 +81,8 @@ impl RtLoop {
             if !self.tick_once() {
                 break;
             }
-            if stop_sent && self.controller.is_at_rest() {
+            at_rest_ticks = if stop_sent && self.controller.is_at_rest() { at_rest_ticks + 1 } else { 0 };
+            if at_rest_ticks >= SETTLE_TICKS {
                 break;
             }
         }
@@ -97,8 +110,11 @@ impl RtLoop {
         }
         let compute_ns = monotonic_ns().saturating_sub(woke_ns);
         self.stats.record(woke_ns, robot.lateness_ns, compute_ns);
-        if out.new_faults != 0 {
-            self.shared.report(LoopEvent::FaultsRaised(out.new_faults));
+        self.last_timing = (robot.lateness_ns, compute_ns);
+        // Rejections were reported with their reason already.
+        let unexplained = out.new_faults & !(arm_faults::TRAJECTORY_REJECTED | arm_faults::COMMAND_REJECTED);
+        if unexplained != 0 {
+            self.shared.report(LoopEvent::FaultsRaised(unexplained));
         }
         self.update_cloth(&robot);
         self.publish(&robot, &out);
@@ -149,6 +165,7 @@ impl RtLoop {
         let mut state = ArmState::zeroed();
         state.header = MessageHeader::new(self.sequence, monotonic_ns());
         state.tick = self.tick;
+        state.robot_tick = robot.robot_tick;
         state.q = robot.q;
         state.dq = robot.dq;
         state.q_desired = out.reference.q;
@@ -164,6 +181,7 @@ impl RtLoop {
         state.completed_trajectory_id = out.completed_trajectory_id;
         state.fault_flags = out.faults;
         state.realtime_flags = self.realtime_flags;
+        state.commanders = out.commanders;
         state.timing = LoopTiming {
             rate_hz: window.rate_hz,
             lateness_p99_ns: window.lateness_p99_ns,

@@ -21,7 +21,7 @@ unsafe impl Sync for TrajectoryMailbox {}
 
 impl Default for TrajectoryMailbox {
     fn default() -> Self {
-        Self { state: AtomicU8::new(FREE), slot: UnsafeCell::new(Box::new(JointTrajectory::empty())) }
+        Self { state: AtomicU8::new(FREE), slot: UnsafeCell::new(JointTrajectory::new_boxed()) }
     }
 }
 
@@ -33,7 +33,7 @@ impl TrajectoryMailbox {
             return false;
         }
         // SAFETY: WRITING gives the writer exclusive access.
-        unsafe { **self.slot.get() = *trajectory };
+        unsafe { (**self.slot.get()).copy_from(trajectory) };
         self.state.store(READY, Ordering::Release);
         true
     }
@@ -57,7 +57,7 @@ mod tests {
     #[test]
     fn one_trajectory_at_a_time() {
         let mailbox = TrajectoryMailbox::default();
-        let mut t = Box::new(JointTrajectory::empty());
+        let mut t = JointTrajectory::new_boxed();
         t.trajectory_id = 1;
         assert!(mailbox.offer(&t));
         t.trajectory_id = 2;
@@ -74,7 +74,7 @@ mod tests {
         let writer = {
             let mailbox = mailbox.clone();
             std::thread::spawn(move || {
-                let mut t = Box::new(JointTrajectory::empty());
+                let mut t = JointTrajectory::new_boxed();
                 for id in 1..=200u64 {
                     t.trajectory_id = id;
                     t.points[100].q[3] = id as f64;

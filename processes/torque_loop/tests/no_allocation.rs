@@ -89,7 +89,7 @@ fn the_loop_allocates_nothing_after_start_up() {
     goal[3] += 0.2;
     let mut points = Vec::new();
     append_quintic(&mut points, &first.q, &goal, 0.5, 0.01);
-    let mut message = Box::new(JointTrajectory::empty());
+    let mut message = JointTrajectory::new_boxed();
     message.trajectory_id = 42;
     message.count = points.len() as u32;
     message.points[..points.len()].copy_from_slice(&points);
@@ -106,7 +106,7 @@ fn the_loop_allocates_nothing_after_start_up() {
     keepalive(CommandSource::Supervisor);
     keepalive(CommandSource::Planner);
     message.header = MessageHeader::now(0);
-    trajectories.send_copy(*message).unwrap();
+    cell_ipc::send_trajectory(&trajectories, &message).unwrap();
     io.exchange();
     let mut tracked = 0;
     for tick in 0..3000 {
@@ -125,12 +125,12 @@ fn the_loop_allocates_nothing_after_start_up() {
     assert_eq!(rt.controller().mode(), ArmMode::Holding);
 
     // A rejected trajectory (NaN) and a stop take the error paths.
-    let mut bad = Box::new(JointTrajectory::empty());
+    let mut bad = JointTrajectory::new_boxed();
     bad.header = MessageHeader::now(0);
     bad.count = 2;
     bad.points[1].time_from_start_s = 0.01;
     bad.points[1].q[2] = f64::NAN;
-    trajectories.send_copy(*bad).unwrap();
+    cell_ipc::send_trajectory(&trajectories, &bad).unwrap();
     commands.send_copy(ArmCommand::new(MessageHeader::now(0), ArmCommandKind::Stop, CommandSource::Supervisor)).unwrap();
     for _ in 0..200 {
         allocations += counted(|| assert!(rt.tick_once()));

@@ -57,9 +57,12 @@ impl std::fmt::Display for Rejection {
         match self {
             Rejection::Trajectory(r) => write!(f, "trajectory rejected: {r}"),
             Rejection::TooManyPoints { count } => write!(f, "trajectory rejected: count {count} outside 1..={MAX_TRAJECTORY_POINTS}"),
-            Rejection::Stale { age_ns, limit_ns } => {
-                write!(f, "stale input: {} ms old, limit {} ms", age_ns / 1_000_000, limit_ns / 1_000_000)
-            }
+            Rejection::Stale { age_ns, limit_ns } => write!(
+                f,
+                "trajectory rejected: stale, stamped {} ms ago (limit {} ms)",
+                age_ns / 1_000_000,
+                limit_ns / 1_000_000
+            ),
             Rejection::WrongContractVersion { version } => {
                 write!(f, "contract version {version}, expected {}", cell_contract::CONTRACT_VERSION)
             }
@@ -84,6 +87,8 @@ pub struct TickOutput {
     pub completed_trajectory_id: u64,
     pub force_tcp_n: [f64; 3],
     pub tau_external: [f64; 7],
+    /// Bits of `cell_contract::commander_flags`: whose keepalives are fresh.
+    pub commanders: u32,
     /// Faults latched since the previous tick (for the error event).
     pub new_faults: u32,
 }
@@ -149,6 +154,11 @@ impl ArmController {
 
     pub fn mode(&self) -> ArmMode {
         self.mode
+    }
+
+    /// Joint positions of the last robot state.
+    pub fn measured_q(&self) -> [f64; 7] {
+        self.last_q
     }
 
     pub fn faults(&self) -> u32 {
@@ -303,7 +313,7 @@ impl ArmController {
             self.hold = JointReference { q: robot.q, dq: [0.0; 7], ddq: [0.0; 7] };
             self.reference = self.hold;
             self.filter.reset();
-            return self.output([0.0; 7]);
+            return self.output([0.0; 7], now_ns);
         }
 
         if self.is_moving() && self.commanders_alive(now_ns).is_err() {
@@ -350,7 +360,7 @@ impl ArmController {
         let gravity = self.model.gravity(&robot.q);
         let tau = self.filter.apply(&desired, &gravity);
         self.force.update(&self.model, &robot.q, &robot.dq, &self.reference.ddq, &robot.tau_measured);
-        self.output(tau)
+        self.output(tau, now_ns)
     }
 
     fn track(&mut self, tick: u64) -> JointReference {
@@ -366,7 +376,10 @@ impl ArmController {
         r
     }
 
-    fn output(&mut self, tau: [f64; 7]) -> TickOutput {
+    fn output(&mut self, tau: [f64; 7], now_ns: u64) -> TickOutput {
+        use cell_contract::commander_flags::{PLANNER, SUPERVISOR};
+        let commanders = u32::from(!self.supervisor_watchdog.expired_or_never_fed(now_ns)) * SUPERVISOR
+            | u32::from(!self.planner_watchdog.expired_or_never_fed(now_ns)) * PLANNER;
         let faults = self.faults.active();
         let new_faults = faults & !self.faults_reported;
         self.faults_reported = faults;
@@ -379,6 +392,7 @@ impl ArmController {
             completed_trajectory_id: self.completed_trajectory_id,
             force_tcp_n: self.force.force(),
             tau_external: self.force.tau_external(),
+            commanders,
             new_faults,
         }
     }

@@ -54,7 +54,7 @@ impl Rig {
     }
 
     fn trajectory(&self, points: &[cell_contract::TrajectoryPoint]) -> Box<JointTrajectory> {
-        let mut t = Box::new(JointTrajectory::empty());
+        let mut t = JointTrajectory::new_boxed();
         t.header = MessageHeader::new(0, self.now_ns);
         t.trajectory_id = 7;
         t.count = points.len() as u32;

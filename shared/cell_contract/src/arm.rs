@@ -108,7 +108,9 @@ pub struct ArmState {
     pub tau_external: [f64; 7],
     /// Estimated external force at the TCP, base frame, newtons (filtered).
     pub force_tcp_n: [f64; 3],
-    _pad: f64,
+    /// Robot periods (1 ms) since the backend started: `tick` plus the periods the
+    /// robot ran on a previous command.
+    pub robot_tick: u64,
     /// Franka Hand TCP in the arm base frame.
     pub base_from_tcp: Transform,
     pub gripper_width_m: f64,
@@ -124,7 +126,17 @@ pub struct ArmState {
     pub fault_flags: u32,
     /// Bit set of [`realtime_flags`].
     pub realtime_flags: u32,
+    /// Bit set of [`commander_flags`]: whose keepalives are fresh. A motion starts
+    /// only with both.
+    pub commanders: u32,
+    _pad2: u32,
     pub timing: LoopTiming,
+}
+
+/// Bits of [`ArmState::commanders`].
+pub mod commander_flags {
+    pub const SUPERVISOR: u32 = 1;
+    pub const PLANNER: u32 = 2;
 }
 
 impl ArmState {
@@ -139,7 +151,7 @@ impl ArmState {
             tau_commanded: [0.0; 7],
             tau_external: [0.0; 7],
             force_tcp_n: [0.0; 3],
-            _pad: 0.0,
+            robot_tick: 0,
             base_from_tcp: Transform::IDENTITY,
             gripper_width_m: 0.0,
             gripper_grasped: 0,
@@ -148,6 +160,8 @@ impl ArmState {
             completed_trajectory_id: 0,
             fault_flags: 0,
             realtime_flags: 0,
+            commanders: 0,
+            _pad2: 0,
             timing: LoopTiming::default(),
         }
     }

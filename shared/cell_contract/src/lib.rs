@@ -24,7 +24,7 @@ pub mod trajectory;
 pub mod version;
 
 pub use arm::{
-    realtime_flags, ArmCommand, ArmCommandKind, ArmId, ArmMode, ArmState, CommandSource, GripperCommand, LoopTiming, StretchParams,
+    commander_flags, realtime_flags, ArmCommand, ArmCommandKind, ArmId, ArmMode, ArmState, CommandSource, GripperCommand, LoopTiming, StretchParams,
 };
 pub use candidates::{GraspCandidate, GraspCandidates, MAX_GRASP_CANDIDATES};
 pub use error::ContractError;

@@ -31,16 +31,20 @@ pub struct JointTrajectory {
 }
 
 impl JointTrajectory {
-    /// No points; fill `points[..count]` and set `count`. (370 KB: box it.)
-    pub fn empty() -> Self {
-        Self {
-            header: MessageHeader::new(0, 0),
-            trajectory_id: 0,
-            start_monotonic_ns: 0,
-            count: 0,
-            _reserved: 0,
-            points: [TrajectoryPoint::default(); MAX_TRAJECTORY_POINTS],
-        }
+    /// No points, on the heap and never on the stack (370 KB; a debug build would
+    /// copy a stack value several times). Fill `points[..count]` and set `count`.
+    pub fn new_boxed() -> Box<Self> {
+        // SAFETY: every field is an integer or a float, for which all-zero bytes are
+        // valid; the header then gets the contract version.
+        let mut t: Box<Self> = unsafe { Box::<Self>::new_zeroed().assume_init() };
+        t.header = MessageHeader::new(0, 0);
+        t
+    }
+
+    /// Copies `other` into `self` without a stack temporary.
+    pub fn copy_from(&mut self, other: &Self) {
+        // SAFETY: plain-data type, distinct references, same size.
+        unsafe { std::ptr::copy_nonoverlapping(other as *const Self, self as *mut Self, 1) };
     }
 
     pub fn as_slice(&self) -> &[TrajectoryPoint] {

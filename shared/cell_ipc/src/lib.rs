@@ -9,6 +9,7 @@ mod health_reporter;
 mod node_hygiene;
 mod service_listing;
 mod shm_budget;
+mod trajectory_io;
 
 pub use cell_node::{
     ArmCommandPublisher, ArmCommandSubscriber, ArmStatePublisher, ArmStateSubscriber, GripperCommandPublisher,
@@ -20,6 +21,7 @@ pub use frame_io::{drain_frames, publish_frame};
 pub use health_reporter::{HealthCounters, HealthReporter};
 pub use node_hygiene::{cleanup_dead_nodes, list_cell_nodes, NodeEntry, NodeLiveness};
 pub use service_listing::{list_cell_services, ServiceEntry};
+pub use trajectory_io::send_trajectory;
 pub use shm_budget::{check_shared_memory, shared_memory_free_bytes, SHM_DIR};
 
 pub use iceoryx2;

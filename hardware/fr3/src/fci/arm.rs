@@ -180,8 +180,11 @@ impl FciArm {
             self.losses.update(robot_tick, state.control_command_success_rate);
         }
         self.last_tau_j_d = state.tau_J_d;
-        self.reflexes |= reflex_bits(&state.current_errors) | reflex_bits(&state.last_motion_errors);
+        self.reflexes |= reflex_bits(&state.current_errors);
         if !running {
+            // `last_motion_errors` names what aborted the previous motion and stays set
+            // after recovery, so it only counts while that motion is the current one.
+            self.reflexes |= reflex_bits(&state.last_motion_errors);
             // Torque commands are ignored until recover(): never report a clean state.
             if self.reflexes == 0 {
                 self.reflexes = arm_faults::BACKEND;
