@@ -19,9 +19,17 @@ use crate::live_view::LiveView;
 pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(
         sim,
-        "this build has only simulated arms: run `cell up --sim` (the FR3 FCI backend is a later capability)"
+        "`cell up` supervises the simulated cell: run `cell up --sim` (the real arms run under systemd, deploy/systemd/ and docs/robot_pc.md)"
     );
     let (loaded, cell) = args.load().map_err(anyhow::Error::msg)?;
+    for (side, arm) in [("left", &loaded.config.arms.left), ("right", &loaded.config.arms.right)] {
+        anyhow::ensure!(
+            arm.backend == cell_config::ArmBackend::Sim,
+            "{}: arms.{side}.backend = \"{}\", but `cell up --sim` runs simulated arms only",
+            loaded.source,
+            arm.backend.as_str()
+        );
+    }
     let node = CellNode::create(&cell, "supervisor")?;
     let names = node.names().clone();
     let supervisor_node = names.node("supervisor");
