@@ -149,7 +149,7 @@ fn every_new_range_names_its_key_and_line() {
     // (replace, by, key path)
     let cases: &[(&str, &str, &str)] = &[
         (
-            "stiffness = [600.0, 600.0, 600.0, 600.0, 250.0,",
+            "stiffness = [600.0, 600.0, 600.0, 600.0, 300.0,",
             "stiffness = [600.0, 600.0, 600.0, 600.0, 3500.0,",
             "torque_loop.stiffness[4]",
         ),
@@ -514,7 +514,7 @@ fn wrong_types_in_the_new_keys() {
 // ---------------------------------------------------------------- arm backends
 
 const LEFT_BACKEND: &str = "backend = \"sim\"\n# robot_ip = \"172.16.0.2\"";
-const RIGHT_BACKEND: &str = "backend = \"sim\"\n# robot_ip = \"172.16.0.3\"";
+const RIGHT_BACKEND: &str = "backend = \"sim\"\n# robot_ip = \"172.16.1.2\"";
 
 #[test]
 fn fci_backend_without_robot_ip_fails_naming_the_key() {
