@@ -53,7 +53,11 @@ impl ArmWatch {
                     return s;
                 }
             }
-            assert!(start.elapsed() < limit, "{what}: not reached within {limit:?}; last state {:?}", self.latest().map(|s| (s.tick, s.mode, s.fault_flags)));
+            assert!(
+                start.elapsed() < limit,
+                "{what}: not reached within {limit:?}; last state {:?}",
+                self.latest().map(|s| (s.tick, s.mode, cell_contract::arm_faults::names(s.fault_flags).collect::<Vec<_>>()))
+            );
             std::thread::sleep(Duration::from_millis(5));
         }
     }
@@ -111,7 +115,11 @@ pub fn arms_only_config(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(&shipped).expect("rt_config/cell.toml");
     let text = text
         .replacen("binary = \"cell-camera\"\nargs = []\nenabled = true", "binary = \"cell-camera\"\nargs = []\nenabled = false", 1)
-        .replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n");
+        .replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n")
+        // libfranka's 20 lost commands in a row is a ~20 ms stall of the loop; this
+        // shared non-RT VM stalls up to 40 ms now and then (SPEC §6). The reflex
+        // itself is tested on the simulated arm (fr3_hardware), not here.
+        .replacen("max_consecutive_lost = 20", "max_consecutive_lost = 200", 1);
     let path = dir.join("cell.toml");
     std::fs::write(&path, text).expect("writing the test config");
     path

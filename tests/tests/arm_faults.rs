@@ -115,7 +115,13 @@ fn wait_tracking(watch: &ArmWatch, into: Duration) {
     watch.wait_until(Duration::from_secs(5), "trajectory accepted", |s| s.trajectory_id != 0);
     std::thread::sleep(into);
     let s = watch.latest().unwrap();
-    assert_eq!(s.mode, ArmMode::Tracking as u32, "the trajectory ended too early for the test");
+    assert_eq!(
+        s.mode,
+        ArmMode::Tracking as u32,
+        "the trajectory did not run on: faults {:?}, missed periods {}",
+        arm_faults::names(s.fault_flags).collect::<Vec<_>>(),
+        s.timing.missed_deadlines
+    );
 }
 
 fn wait_stopped(watch: &ArmWatch) -> Vec<ArmState> {

@@ -211,3 +211,92 @@ impl ArmInterface for SimFr3 {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::config::READY_POSE;
+    use crate::Pacing;
+
+    fn arm() -> SimFr3 {
+        let config = SimFr3Config { pacing: Pacing::FreeRunning, torque_noise_std_nm: 0.0, ..SimFr3Config::default() };
+        SimFr3::new(config, Fr3Model::with_franka_hand())
+    }
+
+    #[test]
+    fn zero_torque_floats_gravity_compensated() {
+        let mut a = arm();
+        for _ in 0..2000 {
+            a.read().unwrap();
+            a.write(&[0.0; 7]).unwrap();
+        }
+        let (q, _) = a.true_state();
+        for j in 0..7 {
+            assert!((q[j] - READY_POSE[j]).abs() < 1e-6, "joint {} drifted to {}", j + 1, q[j]);
+        }
+    }
+
+    #[test]
+    fn a_torque_pushes_the_joint_and_the_sensor_sees_it() {
+        let mut a = arm();
+        let mut tau = [0.0; 7];
+        let mut last = a.read().unwrap();
+        for k in 1..=200 {
+            tau[0] = (k as f64 * 0.5).min(2.0); // ramped: torque rate 500 Nm/s
+            a.write(&tau).unwrap();
+            last = a.read().unwrap();
+        }
+        assert_eq!(last.reflexes, 0);
+        assert!(last.dq[0] > 0.1, "joint 1 did not accelerate: {}", last.dq[0]);
+        let g = Fr3Model::with_franka_hand().gravity(&last.q);
+        assert!((last.tau_measured[1] - g[1]).abs() < 2.0, "measured torque should carry gravity");
+    }
+
+    #[test]
+    fn a_torque_step_raises_torque_discontinuity_and_the_brakes_hold() {
+        let mut a = arm();
+        a.read().unwrap();
+        let mut tau = [0.0; 7];
+        tau[3] = 2.0; // 2000 Nm/s
+        a.write(&tau).unwrap();
+        let s = a.read().unwrap();
+        assert_ne!(s.reflexes & arm_faults::TORQUE_DISCONTINUITY, 0);
+        a.write(&[0.0; 7]).unwrap();
+        let s = a.read().unwrap();
+        assert!(s.dq.iter().all(|v| *v == 0.0), "brakes hold");
+        a.recover().unwrap();
+        let s = a.read().unwrap();
+        assert_eq!(s.reflexes, 0);
+    }
+
+    #[test]
+    fn more_than_the_allowed_lost_commands_in_a_row_raise_communication_constraints() {
+        let mut a = arm();
+        a.read().unwrap();
+        a.write(&[0.0; 7]).unwrap();
+        // The first read applies the command written; the next 20 get none.
+        for _ in 0..21 {
+            assert_eq!(a.read().unwrap().reflexes, 0, "20 lost commands are tolerated");
+        }
+        let s = a.read().unwrap();
+        assert_eq!(s.reflexes, arm_faults::COMMUNICATION_CONSTRAINTS);
+        assert_eq!(s.lost_commands, 21);
+    }
+
+    #[test]
+    fn too_fast_or_past_the_limit_raises_the_motion_reflexes() {
+        let mut a = arm();
+        a.read().unwrap();
+        let mut tau = [0.0; 7];
+        let mut reflexes = 0;
+        for k in 1..=3000 {
+            tau[6] = (k as f64 * 0.9).min(11.0);
+            a.write(&tau).unwrap();
+            reflexes = a.read().unwrap().reflexes;
+            if reflexes != 0 {
+                break;
+            }
+        }
+        assert_ne!(reflexes & (arm_faults::JOINT_VELOCITY | arm_faults::JOINT_POSITION_LIMITS), 0, "{reflexes:#x}");
+    }
+}
