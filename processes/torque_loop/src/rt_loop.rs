@@ -116,7 +116,7 @@ impl RtLoop {
         if unexplained != 0 {
             self.shared.report(LoopEvent::FaultsRaised(unexplained));
         }
-        self.update_cloth(&robot);
+        self.update_cloth();
         self.publish(&robot, &out);
         true
     }
@@ -138,7 +138,7 @@ impl RtLoop {
         }
     }
 
-    fn update_cloth(&mut self, _robot: &RobotState) {
+    fn update_cloth(&mut self) {
         let Some(link) = &self.cloth else { return };
         let grasped = self.shared.gripper_grasped.load(Ordering::Relaxed);
         let spring = match self.shared.partner.load() {

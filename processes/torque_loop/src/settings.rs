@@ -38,7 +38,7 @@ impl TorqueLoopSettings {
             ArmId::Right => (&config.arms.right, &config.arms.left),
         };
         let controller = ControllerConfig {
-            impedance: JointImpedance { stiffness: t.stiffness, damping: t.damping, armature: SimFr3Config::default().armature },
+            impedance: JointImpedance { stiffness: t.stiffness, damping: t.damping, armature: fr3_model::FR3_ARMATURE },
             command_timeout_ns: t.command_timeout_ms * 1_000_000,
             stale_trajectory_ns: t.stale_trajectory_ms * 1_000_000,
             trajectory_check: TrajectoryCheck::default(),

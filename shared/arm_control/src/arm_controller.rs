@@ -261,8 +261,8 @@ impl ArmController {
                 Ok(())
             }
             ArmCommandKind::Stretch => {
-                if command.validate().is_err() {
-                    return self.reject(bit, Rejection::InvalidCommand { field: "stretch" });
+                if let Err((field, _, _)) = command.stretch.check() {
+                    return self.reject(bit, Rejection::InvalidCommand { field });
                 }
                 if self.mode != ArmMode::Holding || self.faults.is_faulted() {
                     return Err(Rejection::NotReady { mode: self.mode, faults: self.faults.active() });

@@ -17,7 +17,7 @@ fn config() -> ControllerConfig {
         impedance: JointImpedance {
             stiffness: [600.0, 600.0, 600.0, 600.0, 300.0, 250.0, 150.0],
             damping: [50.0, 50.0, 50.0, 50.0, 20.0, 20.0, 10.0],
-            armature: SimFr3Config::default().armature,
+            armature: fr3_model::FR3_ARMATURE,
         },
         command_timeout_ns: 200_000_000,
         stale_trajectory_ns: 200_000_000,

@@ -221,6 +221,26 @@ pub struct StretchParams {
     pub max_travel_m: f64,
 }
 
+impl StretchParams {
+    /// Range checks without allocation (the torque loop runs them on its real-time
+    /// thread): the failing field, its value and what was expected.
+    pub fn check(&self) -> Result<(), (&'static str, f64, &'static str)> {
+        let d = self.direction_base;
+        let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let checks: [(&'static str, f64, bool, &'static str); 4] = [
+            ("stretch.direction_base", norm, (norm - 1.0).abs() < 1e-6, "a unit vector"),
+            ("stretch.speed_m_s", self.speed_m_s, self.speed_m_s > 0.0 && self.speed_m_s <= 0.25, "0 < speed <= 0.25 m/s"),
+            ("stretch.force_threshold_n", self.force_threshold_n, self.force_threshold_n > 0.0 && self.force_threshold_n <= 50.0, "0 < force <= 50 N"),
+            ("stretch.max_travel_m", self.max_travel_m, self.max_travel_m > 0.0 && self.max_travel_m <= 1.0, "0 < travel <= 1 m"),
+        ];
+        // NaN fails every comparison above, so it is caught too.
+        match checks.into_iter().find(|(_, _, ok, _)| !ok) {
+            Some((field, value, _, expected)) => Err((field, value, expected)),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Commands to a torque loop: keepalives, stop, fault reset, stretch.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
@@ -254,20 +274,8 @@ impl ArmCommand {
             expected: "1 (supervisor) or 2 (planner)".into(),
         })?;
         if kind == ArmCommandKind::Stretch {
-            let s = &self.stretch;
-            check_finite(MSG, "stretch.direction_base", &s.direction_base)?;
-            check_finite(MSG, "stretch", &[s.speed_m_s, s.force_threshold_n, s.max_travel_m])?;
-            let norm = s.direction_base.iter().map(|v| v * v).sum::<f64>().sqrt();
-            let checks: [(&'static str, f64, bool, &str); 4] = [
-                ("stretch.direction_base", norm, (norm - 1.0).abs() < 1e-6, "a unit vector"),
-                ("stretch.speed_m_s", s.speed_m_s, s.speed_m_s > 0.0 && s.speed_m_s <= 0.25, "0 < speed <= 0.25 m/s"),
-                ("stretch.force_threshold_n", s.force_threshold_n, s.force_threshold_n > 0.0 && s.force_threshold_n <= 50.0, "0 < force <= 50 N"),
-                ("stretch.max_travel_m", s.max_travel_m, s.max_travel_m > 0.0 && s.max_travel_m <= 1.0, "0 < travel <= 1 m"),
-            ];
-            for (field, value, ok, expected) in checks {
-                if !ok {
-                    return Err(ContractError::InvalidField { message: MSG, field, value: value.to_string(), expected: expected.into() });
-                }
+            if let Err((field, value, expected)) = self.stretch.check() {
+                return Err(ContractError::InvalidField { message: MSG, field, value: value.to_string(), expected: expected.into() });
             }
         }
         Ok(())

@@ -324,3 +324,7 @@ mod tests {
         assert!((l7.com - Vector3::new(0.0, 0.0, 0.157)).norm() < 1e-15);
     }
 }
+
+/// Reflected rotor inertia of the FR3 drives, kg m^2 (MuJoCo Menagerie's FR3, SPEC §4):
+/// not part of the rigid-body model, but the drives accelerate it too.
+pub const FR3_ARMATURE: [f64; 7] = [0.195, 0.195, 0.195, 0.195, 0.074, 0.074, 0.074];

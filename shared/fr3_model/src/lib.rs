@@ -29,7 +29,7 @@ pub mod model;
 pub type Joints = [f64; 7];
 
 pub use dynamics::{coriolis, coriolis_matrix, gravity, mass_matrix, rnea, JointMatrix};
-pub use inertial::{franka_hand, LinkInertial, FR3_LINK_INERTIALS};
+pub use inertial::{franka_hand, LinkInertial, FR3_ARMATURE, FR3_LINK_INERTIALS};
 pub use kinematics::{
     flange_jacobian, flange_pose, forward_kinematics, tcp_jacobian, tcp_pose, tool_jacobian,
     tool_pose, Jacobian, LinkPoses,

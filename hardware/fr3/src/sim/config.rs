@@ -33,7 +33,7 @@ impl Default for SimFr3Config {
     fn default() -> Self {
         Self {
             q_initial: READY_POSE,
-            armature: [0.195, 0.195, 0.195, 0.195, 0.074, 0.074, 0.074],
+            armature: fr3_model::FR3_ARMATURE,
             coulomb_friction_nm: [1.137, 1.137, 1.137, 1.137, 0.763, 0.763, 0.763],
             viscous_friction: [0.003; 7],
             friction_compensation_error: 0.2,
