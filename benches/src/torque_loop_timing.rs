@@ -52,7 +52,7 @@ pub fn run_torque_loop(ticks: usize, cell: &str) -> anyhow::Result<LoopSamples> 
         thread
     };
     let realtime = apply_to_current_thread(&RealtimeRequest { fifo_priority: FIFO_PRIORITY, lock_memory: true, stack_prefault_bytes: 512 * 1024 });
-    let mut backend = ArmBackend::Sim(Box::new(SimFr3::new(settings.sim.clone(), model.clone())));
+    let mut backend = ArmBackend::Sim(Box::new(SimFr3::new(settings.sim.clone(), model)));
     let first = backend.read()?;
     let controller = ArmController::new(settings.controller, model, first.q);
     let mut rt = RtLoop::new(backend, controller, shared.clone(), None, 0);

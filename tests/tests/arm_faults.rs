@@ -4,6 +4,9 @@
 //! error event while the arm holds, and a 10 kHz command flood that does not slow
 //! the loop. The stand-in planner is the real `cell arm test-trajectory` tool.
 
+// Per-joint checks index several arrays with the same joint number.
+#![allow(clippy::needless_range_loop)]
+
 use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};

@@ -45,7 +45,7 @@ fn run(args: Args, process: String) -> anyhow::Result<()> {
         ArmBackendKind::Sim => {
             let mut hand = SimGripper::new(SimGripperConfig::default());
             hand.set_object_width(Some(settings.cloth_thickness_m));
-            (ArmBackend::Sim(Box::new(SimFr3::new(settings.sim.clone(), model.clone()))), Box::new(hand))
+            (ArmBackend::Sim(Box::new(SimFr3::new(settings.sim.clone(), model))), Box::new(hand))
         }
         ArmBackendKind::Fci => connect_fci(&settings)?,
     };
@@ -88,9 +88,8 @@ fn run(args: Args, process: String) -> anyhow::Result<()> {
     };
 
     let realtime = realtime::apply_to_current_thread(&settings.realtime);
-    let flags = u32::from(realtime.fifo) * realtime_flags::FIFO
-        | u32::from(realtime.mlocked) * realtime_flags::MLOCKED
-        | u32::from(realtime.pinned) * realtime_flags::PINNED;
+    let flag = |granted: bool, bit: u32| if granted { bit } else { 0 };
+    let flags = flag(realtime.fifo, realtime_flags::FIFO) | flag(realtime.mlocked, realtime_flags::MLOCKED) | flag(realtime.pinned, realtime_flags::PINNED);
     tracing::info!(arm = arm.name(), fifo = realtime.fifo, mlocked = realtime.mlocked, pinned = realtime.pinned, "torque loop starting at 1 kHz");
 
     for warning in realtime.warnings {

@@ -13,6 +13,7 @@ use iceoryx2_bb_posix::signal::SignalHandler;
 use crate::loop_shared::{LoopEvent, LoopShared};
 
 const POLL: Duration = Duration::from_millis(5);
+const MISSED_WARNING_PERIOD: Duration = Duration::from_secs(5);
 
 pub struct ReporterConfig {
     pub cell: String,
@@ -32,6 +33,7 @@ pub fn run(config: ReporterConfig, shared: Arc<LoopShared>) -> anyhow::Result<()
     let mut next_heartbeat = Instant::now();
     let mut reported_drops = 0;
     let mut reported_missed = 0;
+    let mut last_missed_warning = Instant::now();
     while !shared.finished.load(Ordering::Acquire) {
         if SignalHandler::termination_requested() {
             tracing::info!("termination requested: stopping the arm, then exiting");
@@ -53,10 +55,15 @@ pub fn run(config: ReporterConfig, shared: Arc<LoopShared>) -> anyhow::Result<()
             reported_drops = dropped;
         }
         let missed = shared.missed_deadlines.load(Ordering::Relaxed);
-        if missed != reported_missed {
-            // Throttled by the poll period, like ros2_control's overrun warnings.
-            tracing::warn!(tick = shared.ticks.load(Ordering::Relaxed), "{} robot periods got no command in time", missed - reported_missed);
+        if missed != reported_missed && last_missed_warning.elapsed() >= MISSED_WARNING_PERIOD {
+            // Throttled, like ros2_control's overrun warnings.
+            tracing::warn!(
+                tick = shared.ticks.load(Ordering::Relaxed),
+                "{} robot periods got no command in time (the robot reused the previous torque)",
+                missed - reported_missed
+            );
             reported_missed = missed;
+            last_missed_warning = Instant::now();
         }
         if Instant::now() >= next_heartbeat {
             cell_process::heartbeat(&mut health, &counters);

@@ -44,7 +44,7 @@ impl TrajectoryMailbox {
             return None;
         }
         // SAFETY: READY gives the reader exclusive access until it stores FREE.
-        let result = take(unsafe { &**self.slot.get() });
+        let result = take(unsafe { &*self.slot.get() });
         self.state.store(FREE, Ordering::Release);
         Some(result)
     }

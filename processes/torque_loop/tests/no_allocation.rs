@@ -30,7 +30,9 @@ thread_local! {
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if ARMED.with(Cell::get) {
-            if ALLOCATIONS.fetch_add(1, Ordering::Relaxed) == 0 && std::env::var_os("NOALLOC_TRACE").is_some() {
+            let first = ALLOCATIONS.fetch_add(1, Ordering::Relaxed) == 0;
+            // NOALLOC_TRACE=1 prints where the first counted allocation came from.
+            if first && std::env::var_os("NOALLOC_TRACE").is_some() {
                 ARMED.with(|a| a.set(false));
                 eprintln!("first allocation ({} bytes):\n{}", layout.size(), std::backtrace::Backtrace::force_capture());
                 ARMED.with(|a| a.set(true));
@@ -68,7 +70,7 @@ fn the_loop_allocates_nothing_after_start_up() {
     let arm = ArmId::Right;
     let settings = TorqueLoopSettings::from_config(&loaded.config, arm, Pacing::FreeRunning);
     let model = Fr3Model::with_franka_hand();
-    let mut backend = ArmBackend::Sim(Box::new(SimFr3::new(settings.sim.clone(), model.clone())));
+    let mut backend = ArmBackend::Sim(Box::new(SimFr3::new(settings.sim.clone(), model)));
     let shared = Arc::new(LoopShared::default());
     // The I/O side runs between the counted ticks (in the process, on its own thread).
     let mut io = IoBridge::open(&cell, "torque_loop_right", arm, true, shared.clone()).unwrap();

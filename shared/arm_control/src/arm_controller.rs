@@ -378,8 +378,8 @@ impl ArmController {
 
     fn output(&mut self, tau: [f64; 7], now_ns: u64) -> TickOutput {
         use cell_contract::commander_flags::{PLANNER, SUPERVISOR};
-        let commanders = u32::from(!self.supervisor_watchdog.expired_or_never_fed(now_ns)) * SUPERVISOR
-            | u32::from(!self.planner_watchdog.expired_or_never_fed(now_ns)) * PLANNER;
+        let fresh = |w: &CommandWatchdog, bit: u32| if w.expired_or_never_fed(now_ns) { 0 } else { bit };
+        let commanders = fresh(&self.supervisor_watchdog, SUPERVISOR) | fresh(&self.planner_watchdog, PLANNER);
         let faults = self.faults.active();
         let new_faults = faults & !self.faults_reported;
         self.faults_reported = faults;

@@ -1,6 +1,9 @@
 //! The controller against the simulated FR3 (free-running, seeded): tracking of the
 //! standard test trajectory, controlled stops within limits, rejection → hold.
 
+// Per-joint checks index several arrays with the same joint number.
+#![allow(clippy::needless_range_loop)]
+
 use arm_control::point_to_point::standard_test_trajectory;
 use arm_control::{ArmController, ControllerConfig, ForceEstimatorConfig, JointImpedance, StretchConfig};
 use arm_safety::{TrackingGuard, TrajectoryCheck};

@@ -236,6 +236,10 @@ pub fn attach_to_link7(link7: &LinkInertial, payload_in_flange: &LinkInertial) -
     link7.combine(&payload_in_flange.transformed(&link7_to_flange()))
 }
 
+/// Reflected rotor inertia of the FR3 drives, kg m^2 (MuJoCo Menagerie's FR3, SPEC §4):
+/// not part of the rigid-body model, but the drives accelerate it too.
+pub const FR3_ARMATURE: [f64; 7] = [0.195, 0.195, 0.195, 0.195, 0.074, 0.074, 0.074];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -324,7 +328,3 @@ mod tests {
         assert!((l7.com - Vector3::new(0.0, 0.0, 0.157)).norm() < 1e-15);
     }
 }
-
-/// Reflected rotor inertia of the FR3 drives, kg m^2 (MuJoCo Menagerie's FR3, SPEC §4):
-/// not part of the rigid-body model, but the drives accelerate it too.
-pub const FR3_ARMATURE: [f64; 7] = [0.195, 0.195, 0.195, 0.195, 0.074, 0.074, 0.074];
