@@ -30,7 +30,8 @@ pub fn run(config: ReporterConfig, shared: Arc<LoopShared>) -> anyhow::Result<()
     let mut health = HealthReporter::new(node.health_publisher(&config.health_qos)?, &config.process);
     let mut counters = counters_of(&shared);
     health.event(HealthEvent::Started, &counters, "")?;
-    let mut next_heartbeat = Instant::now();
+    let mut next_heartbeat = Instant::now() + config.heartbeat_period;
+    let mut ticks_at_last_heartbeat = u64::MAX;
     let mut reported_drops = 0;
     let mut reported_missed = 0;
     let mut last_missed_warning = Instant::now();
@@ -66,7 +67,15 @@ pub fn run(config: ReporterConfig, shared: Arc<LoopShared>) -> anyhow::Result<()
             last_missed_warning = Instant::now();
         }
         if Instant::now() >= next_heartbeat {
-            cell_process::heartbeat(&mut health, &counters);
+            // The heartbeat vouches for the real-time loop, not for this thread: a
+            // loop that stopped ticking goes silent and the supervisor restarts it.
+            let ticks = shared.ticks.load(Ordering::Relaxed);
+            if ticks != ticks_at_last_heartbeat {
+                cell_process::heartbeat(&mut health, &counters);
+            } else {
+                tracing::error!(ticks, "the real-time loop has not ticked for a heartbeat period");
+            }
+            ticks_at_last_heartbeat = ticks;
             next_heartbeat += config.heartbeat_period;
         }
         std::thread::sleep(POLL);
