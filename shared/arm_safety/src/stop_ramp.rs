@@ -250,24 +250,7 @@ mod tests {
 
     const DT: f64 = 1e-3;
 
-    struct SplitMix(u64);
-    impl SplitMix {
-        fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// Uniform in [0, 1).
-        fn unit(&mut self) -> f64 {
-            (self.next() >> 11) as f64 / (1u64 << 53) as f64
-        }
-        /// Uniform in [-1, 1).
-        fn signed(&mut self) -> f64 {
-            2.0 * self.unit() - 1.0
-        }
-    }
+    use seeded_rng::SplitMix64 as SplitMix;
 
     /// Runs a ramp to rest, checking every tick; returns the number of ticks.
     fn run_and_check(ramp: &mut StopRamp, reference: JointReference, dt: f64, max_ticks: usize) -> usize {
@@ -315,14 +298,14 @@ mod tests {
 
     #[test]
     fn random_starts_stop_within_limits_and_the_analytic_bound() {
-        let mut rng = SplitMix(7);
+        let mut rng = SplitMix::new(7);
         let mut ramp = StopRamp::default();
         for _ in 0..300 {
             let reference = JointReference {
                 q: core::array::from_fn(|j| 0.5 * (Q_LOWER[j] + Q_UPPER[j]) + 0.3 * rng.signed()),
                 dq: core::array::from_fn(|j| {
                     // Include exact zeros and tiny speeds, where landing is the hard part.
-                    match rng.next() % 10 {
+                    match rng.next_u64() % 10 {
                         0 => 0.0,
                         1 => 1e-6 * rng.signed(),
                         _ => DQ_MAX[j] * rng.signed(),
@@ -352,7 +335,7 @@ mod tests {
 
     #[test]
     fn varying_and_large_time_steps_still_land_without_reversal() {
-        let mut rng = SplitMix(99);
+        let mut rng = SplitMix::new(99);
         let mut ramp = StopRamp::new(1.0);
         for _ in 0..50 {
             let reference = JointReference {
@@ -365,7 +348,7 @@ mod tests {
             let mut ticks = 0;
             while !ramp.is_at_rest() {
                 // Jittered period, with occasional lost packets (2-5 ms).
-                let dt = if rng.next().is_multiple_of(50) { 2e-3 + 3e-3 * rng.unit() } else { 0.9e-3 + 0.2e-3 * rng.unit() };
+                let dt = if rng.next_u64().is_multiple_of(50) { 2e-3 + 3e-3 * rng.unit() } else { 0.9e-3 + 0.2e-3 * rng.unit() };
                 let out = ramp.step(dt);
                 for j in 0..7 {
                     assert!(out.dq[j].abs() <= previous.dq[j].abs());
@@ -384,13 +367,13 @@ mod tests {
         // Started anywhere within the FR3 velocity limits, the output never leaves the
         // joint range; joints 1-4 (braking curve at most 6 rad/s² with 0.2-0.3 rad/s
         // offset) even stop in time at the default 5 rad/s² without clamping.
-        let mut rng = SplitMix(3);
+        let mut rng = SplitMix::new(3);
         let mut ramp = StopRamp::default();
         for _ in 0..300 {
             let q: [f64; 7] = core::array::from_fn(|j| Q_LOWER[j] + (Q_UPPER[j] - Q_LOWER[j]) * rng.unit());
             let (lo, hi) = velocity_limits(&q);
             let mut reference = JointReference::at_rest(q);
-            reference.dq = core::array::from_fn(|j| if rng.next().is_multiple_of(2) { hi[j] } else { lo[j] });
+            reference.dq = core::array::from_fn(|j| if rng.next_u64().is_multiple_of(2) { hi[j] } else { lo[j] });
             reference.ddq = core::array::from_fn(|j| DDQ_MAX[j] * rng.signed());
             let mut wrist_only = reference;
             for j in 4..7 {

@@ -109,31 +109,18 @@ mod tests {
     /// Float slack on the step comparison: `(p + s) - p` may round a few ulps above s.
     const EPS: f64 = 1e-9;
 
-    /// splitmix64: deterministic, dependency-free test randomness.
-    struct SplitMix(u64);
-    impl SplitMix {
-        fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// Uniform in [-1, 1).
-        fn unit(&mut self) -> f64 {
-            (self.next() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-        /// Mostly ordinary torques, sometimes garbage.
-        fn torque(&mut self) -> f64 {
-            match self.next() % 20 {
-                0 => f64::NAN,
-                1 => f64::INFINITY,
-                2 => f64::NEG_INFINITY,
-                3 => 1e300 * self.unit(),
-                4 => f64::MAX,
-                5 => 500.0 * self.unit(),
-                _ => 100.0 * self.unit(),
-            }
+    use seeded_rng::SplitMix64 as SplitMix;
+
+    /// Mostly ordinary torques, sometimes garbage.
+    fn garbage_torque(rng: &mut SplitMix) -> f64 {
+        match rng.next_u64() % 20 {
+            0 => f64::NAN,
+            1 => f64::INFINITY,
+            2 => f64::NEG_INFINITY,
+            3 => 1e300 * rng.signed(),
+            4 => f64::MAX,
+            5 => 500.0 * rng.signed(),
+            _ => 100.0 * rng.signed(),
         }
     }
 
@@ -150,16 +137,16 @@ mod tests {
     #[test]
     fn random_garbage_never_violates_rate_or_saturation() {
         for seed in 0..20 {
-            let mut rng = SplitMix(seed);
+            let mut rng = SplitMix::new(seed);
             let mut filter = TorqueFilter::new(DT, MARGIN);
             // Gravity drifts like a moving arm's would: well under one step per tick.
             let mut gravity = [0.0; 7];
             for tick in 0..20_000 {
                 for (j, g) in gravity.iter_mut().enumerate() {
                     let bound = 0.5 * TAU_MAX[j];
-                    *g = (*g + 0.3 * rng.unit()).clamp(-bound, bound);
+                    *g = (*g + 0.3 * rng.signed()).clamp(-bound, bound);
                 }
-                let tau: [f64; 7] = core::array::from_fn(|_| rng.torque());
+                let tau: [f64; 7] = core::array::from_fn(|_| garbage_torque(&mut rng));
                 let previous = filter.previous();
                 let out = filter.apply(&tau, &gravity);
                 assert_within(&filter, &previous, &out, &gravity, tick);

@@ -5,26 +5,20 @@ use core::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use fr3_model::limits::{velocity_limits, DQ_MAX, Q_LOWER, Q_UPPER, TAU_MAX};
 use fr3_model::{Fr3Model, Joints, LinkInertial};
 use nalgebra::{Isometry3, Matrix3, SMatrix, Vector3};
+use seeded_rng::SplitMix64;
 
-/// splitmix64: a tiny deterministic generator, so no rand dependency is needed.
-struct SplitMix64(u64);
+/// Random FR3 configurations and velocities from a seeded generator.
+trait RandomJoints {
+    fn q(&mut self) -> Joints;
+    fn dq(&mut self) -> Joints;
+}
 
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
+impl RandomJoints for SplitMix64 {
     fn q(&mut self) -> Joints {
-        core::array::from_fn(|j| self.uniform(Q_LOWER[j], Q_UPPER[j]))
+        self.joints(&Q_LOWER, &Q_UPPER)
     }
     fn dq(&mut self) -> Joints {
-        core::array::from_fn(|j| self.uniform(-DQ_MAX[j], DQ_MAX[j]))
+        self.joints(&DQ_MAX.map(|v| -v), &DQ_MAX)
     }
 }
 
@@ -106,7 +100,7 @@ fn flange_at_zero_configuration() {
 
 #[test]
 fn forward_kinematics_agrees_with_the_single_pose_functions() {
-    let mut rng = SplitMix64(7);
+    let mut rng = SplitMix64::new(7);
     for _ in 0..CASES {
         let q = rng.q();
         let fk = fr3_model::forward_kinematics(&q);
@@ -127,7 +121,7 @@ fn check_jacobian_by_finite_differences(
     pose: impl Fn(&Joints) -> Isometry3<f64>,
     jacobian: impl Fn(&Joints) -> fr3_model::Jacobian,
 ) {
-    let mut rng = SplitMix64(11);
+    let mut rng = SplitMix64::new(11);
     let h = 1e-6;
     for _ in 0..CASES {
         let q = rng.q();
@@ -171,7 +165,7 @@ fn flange_jacobian_is_the_derivative_of_flange_pose() {
 
 #[test]
 fn mass_matrix_is_symmetric_positive_definite() {
-    let mut rng = SplitMix64(13);
+    let mut rng = SplitMix64::new(13);
     for (name, model) in models() {
         for _ in 0..CASES {
             let m = model.mass_matrix(&rng.q());
@@ -185,7 +179,7 @@ fn mass_matrix_is_symmetric_positive_definite() {
 #[test]
 fn rnea_at_rest_is_gravity() {
     // gravity() is a separate statics computation in the base frame, not the recursion.
-    let mut rng = SplitMix64(17);
+    let mut rng = SplitMix64::new(17);
     for (name, model) in models() {
         for _ in 0..CASES {
             let q = rng.q();
@@ -198,7 +192,7 @@ fn rnea_at_rest_is_gravity() {
 #[test]
 fn joint_1_carries_no_gravity_load() {
     // Joint 1's axis is vertical: gravity can never turn it.
-    let mut rng = SplitMix64(19);
+    let mut rng = SplitMix64::new(19);
     for (_, model) in models() {
         for _ in 0..CASES {
             assert!(model.gravity(&rng.q())[0].abs() < 1e-12);
@@ -208,7 +202,7 @@ fn joint_1_carries_no_gravity_load() {
 
 #[test]
 fn mass_matrix_columns_are_unit_acceleration_torques() {
-    let mut rng = SplitMix64(23);
+    let mut rng = SplitMix64::new(23);
     for (name, model) in models() {
         for _ in 0..CASES {
             let q = rng.q();
@@ -229,7 +223,7 @@ fn mass_matrix_columns_are_unit_acceleration_torques() {
 
 #[test]
 fn rnea_splits_into_mass_coriolis_and_gravity() {
-    let mut rng = SplitMix64(29);
+    let mut rng = SplitMix64::new(29);
     for (name, model) in models() {
         for _ in 0..CASES {
             let (q, dq, ddq) = (rng.q(), rng.dq(), rng.dq());
@@ -248,7 +242,7 @@ fn rnea_splits_into_mass_coriolis_and_gravity() {
 
 #[test]
 fn coriolis_matrix_is_passive_and_consistent() {
-    let mut rng = SplitMix64(31);
+    let mut rng = SplitMix64::new(31);
     let h = 1e-6;
     for (name, model) in models() {
         for _ in 0..CASES {
@@ -280,7 +274,7 @@ fn kinetic_energy_rate_equals_power_without_gravity() {
     // With gravity off, d/dt (½ dqᵀ M dq) = dqᵀ tau for any applied torque; here along
     // the free motion tau = 0 => ddq = -M⁻¹ C dq, checked one small step at a time.
     let model = Fr3Model::with_franka_hand().with_gravity(Vector3::zeros());
-    let mut rng = SplitMix64(37);
+    let mut rng = SplitMix64::new(37);
     for _ in 0..CASES {
         let (q, dq) = (rng.q(), rng.dq());
         let energy = |q: &Joints, dq: &Joints| {
@@ -310,7 +304,7 @@ fn a_point_payload_adds_its_weight_through_the_jacobian() {
     let payload = LinkInertial::point_mass(mass, at);
     let base = Fr3Model::arm_only();
     let loaded = base.with_payload(&payload);
-    let mut rng = SplitMix64(41);
+    let mut rng = SplitMix64::new(41);
     for _ in 0..CASES {
         let q = rng.q();
         let jac = fr3_model::tool_jacobian(&q, &Isometry3::translation(at.x, at.y, at.z));
@@ -326,7 +320,7 @@ fn a_point_payload_adds_its_weight_through_the_jacobian() {
 fn gravity_is_linear_in_the_gravity_vector() {
     let model = Fr3Model::with_franka_hand();
     assert_eq!(model.gravity_acceleration(), Vector3::new(0.0, 0.0, -9.81));
-    let mut rng = SplitMix64(43);
+    let mut rng = SplitMix64::new(43);
     for _ in 0..CASES {
         let q = rng.q();
         let moon = model

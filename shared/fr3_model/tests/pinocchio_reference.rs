@@ -20,24 +20,7 @@ const REL_TOL: f64 = 1e-9;
 /// Exit status of the script when `import pinocchio` fails.
 const NO_PINOCCHIO: i32 = 3;
 
-/// splitmix64: a tiny deterministic generator, so no rand dependency is needed.
-struct SplitMix64(u64);
 
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn joints(&mut self, lo: &Joints, hi: &Joints) -> Joints {
-        core::array::from_fn(|j| self.uniform(lo[j], hi[j]))
-    }
-}
 
 struct Sample {
     q: Joints,
@@ -46,7 +29,7 @@ struct Sample {
 }
 
 fn samples() -> Vec<Sample> {
-    let mut rng = SplitMix64(SEED);
+    let mut rng = seeded_rng::SplitMix64::new(SEED);
     let neg = |v: &Joints| v.map(|x| -x);
     (0..SAMPLES)
         .map(|_| Sample {

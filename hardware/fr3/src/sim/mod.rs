@@ -5,7 +5,6 @@
 
 mod cloth_spring;
 mod config;
-mod noise;
 mod reflexes;
 mod sim_arm;
 

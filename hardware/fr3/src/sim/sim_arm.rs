@@ -4,7 +4,6 @@ use nalgebra::{SMatrix, SVector};
 
 use super::cloth_spring::ClothSpring;
 use super::config::SimFr3Config;
-use super::noise::GaussianNoise;
 use super::reflexes::{command_reflexes, state_reflexes};
 use crate::pacing::{PeriodClock, Wakeup};
 use crate::{ArmError, ArmInterface, RobotState};
@@ -21,7 +20,7 @@ pub struct SimFr3 {
     config: SimFr3Config,
     model: Fr3Model,
     clock: PeriodClock,
-    noise: GaussianNoise,
+    noise: seeded_rng::SplitMix64,
     q: [f64; 7],
     dq: [f64; 7],
     ddq: [f64; 7],
@@ -41,7 +40,7 @@ impl SimFr3 {
         let q = config.q_initial;
         Self {
             clock: PeriodClock::new(config.pacing, PERIOD_NS),
-            noise: GaussianNoise::new(config.seed),
+            noise: seeded_rng::SplitMix64::new(config.seed),
             config,
             model,
             q,
@@ -163,7 +162,7 @@ impl SimFr3 {
         for j in 0..7 {
             let friction = self.friction(j);
             let drive = self.tau_applied[j] + gravity[j] + (1.0 - c.friction_compensation_error) * friction;
-            tau[j] = drive - friction - c.armature[j] * self.ddq[j] + self.noise.sample(c.torque_noise_std_nm);
+            tau[j] = drive - friction - c.armature[j] * self.ddq[j] + self.noise.gaussian(c.torque_noise_std_nm);
         }
         tau
     }
