@@ -2,6 +2,7 @@
 
 mod arm;
 mod dataset;
+mod ik;
 mod down;
 mod live_view;
 mod status;
@@ -53,6 +54,8 @@ enum Command {
         #[command(subcommand)]
         command: ArmCommand,
     },
+    /// FR3 analytical IK on JSON lines (stdin → stdout): {"O_T_EE":[16, column-major],"q7":..,"q_actual":[7]}.
+    Ik,
     /// ICRA 2024 dataset tools.
     Dataset {
         #[command(subcommand)]
@@ -136,6 +139,7 @@ fn main() -> ExitCode {
         Command::Down { name } => down::run(&name),
         Command::Status { name, json } => status::run(&name, json),
         Command::Arm { process, command } => run_arm(&process, command),
+        Command::Ik => ik::run(),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
         Command::Dataset { command: DatasetCommand::Check { root, json } } => dataset::check(&root, json),
     };
