@@ -12,7 +12,7 @@ use fr3_hardware::RobotState;
 use fr3_model::Fr3Model;
 
 use crate::force_estimator::{ForceEstimator, ForceEstimatorConfig};
-use crate::joint_impedance::JointImpedance;
+use crate::joint_impedance::{JointImpedance, ModelTerms};
 use crate::stretch_primitive::{StretchConfig, StretchPrimitive};
 
 pub const PERIOD_S: f64 = 1e-3;
@@ -356,10 +356,10 @@ impl ArmController {
             }
         }
 
-        let desired = self.config.impedance.torque(&self.model, &robot.q, &robot.dq, &self.reference);
-        let gravity = self.model.gravity(&robot.q);
-        let tau = self.filter.apply(&desired, &gravity);
-        self.force.update(&self.model, &robot.q, &robot.dq, &self.reference.ddq, &robot.tau_measured);
+        let terms = ModelTerms::at(&self.model, &robot.q, &robot.dq, &self.reference.ddq);
+        let desired = self.config.impedance.torque(&robot.q, &robot.dq, &self.reference, &terms);
+        let tau = self.filter.apply(&desired, &terms.gravity);
+        self.force.update(&robot.q, &terms.inverse_dynamics, &robot.tau_measured);
         self.output(tau, now_ns)
     }
 

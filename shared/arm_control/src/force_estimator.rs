@@ -2,7 +2,6 @@
 //! wrench that explains it through the Jacobian (damped least squares, so a
 //! near-singular arm gives a bounded estimate), low-pass filtered against sensor noise.
 
-use fr3_model::Fr3Model;
 use nalgebra::{SMatrix, SVector};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,9 +31,9 @@ impl ForceEstimator {
         Self { config, alpha: dt_s / (dt_s + rc), filtered: [0.0; 3], tau_external: [0.0; 7] }
     }
 
-    /// One tick. `ddq` is the reference acceleration (the measured one is not available).
-    pub fn update(&mut self, model: &Fr3Model, q: &[f64; 7], dq: &[f64; 7], ddq: &[f64; 7], tau_measured: &[f64; 7]) {
-        let model_torque = model.rnea(q, dq, ddq);
+    /// One tick. `model_torque` is rnea(q, dq, ddq) at the reference acceleration (the
+    /// measured one is not available), as [`crate::ModelTerms`] holds it.
+    pub fn update(&mut self, q: &[f64; 7], model_torque: &[f64; 7], tau_measured: &[f64; 7]) {
         for j in 0..7 {
             self.tau_external[j] = tau_measured[j] - model_torque[j];
         }
@@ -75,6 +74,7 @@ impl ForceEstimator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fr3_model::Fr3Model;
 
     #[test]
     fn recovers_a_force_applied_through_the_jacobian() {
@@ -89,7 +89,7 @@ mod tests {
         }
         let mut est = ForceEstimator::new(ForceEstimatorConfig::default(), 1e-3);
         for _ in 0..2000 {
-            est.update(&model, &q, &dq, &[0.0; 7], &tau);
+            est.update(&q, &model.rnea(&q, &dq, &[0.0; 7]), &tau);
         }
         let f = est.force();
         for i in 0..3 {

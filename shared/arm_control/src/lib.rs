@@ -11,6 +11,6 @@ pub mod stretch_primitive;
 
 pub use arm_controller::{ArmController, ControllerConfig, Rejection, TickOutput, PERIOD_S};
 pub use force_estimator::{ForceEstimator, ForceEstimatorConfig};
-pub use joint_impedance::JointImpedance;
+pub use joint_impedance::{JointImpedance, ModelTerms};
 pub use loop_statistics::{LatencyHistogram, LoopStatistics, WindowSummary};
 pub use stretch_primitive::{StretchConfig, StretchOutcome, StretchPrimitive};
