@@ -2,7 +2,7 @@
 //! lock-free queues and a trajectory mailbox, so the loop never blocks, allocates or
 //! makes a syscall to talk to the rest of the cell.
 
-use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use arm_control::Rejection;
 use cell_contract::{ArmCommand, ArmState};
@@ -69,8 +69,6 @@ pub struct LoopShared {
     pub inputs_received: AtomicU64,
     pub inputs_rejected: AtomicU64,
     pub missed_deadlines: AtomicU64,
-    pub mode: AtomicU32,
-    pub faults: AtomicU32,
     /// Set by the reporter on SIGTERM/SIGINT: stop in a controlled way, then exit.
     pub shutdown_requested: AtomicBool,
     /// Set by the loop when it has stopped the arm and left.
@@ -95,8 +93,6 @@ impl Default for LoopShared {
             inputs_received: AtomicU64::new(0),
             inputs_rejected: AtomicU64::new(0),
             missed_deadlines: AtomicU64::new(0),
-            mode: AtomicU32::new(0),
-            faults: AtomicU32::new(0),
             shutdown_requested: AtomicBool::new(false),
             finished: AtomicBool::new(false),
             gripper_width_bits: AtomicU64::new(0),

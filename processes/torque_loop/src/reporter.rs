@@ -13,7 +13,7 @@ use iceoryx2_bb_posix::signal::SignalHandler;
 use crate::loop_shared::{LoopEvent, LoopShared};
 
 const POLL: Duration = Duration::from_millis(5);
-const MISSED_WARNING_PERIOD: Duration = Duration::from_secs(5);
+const WARNING_PERIOD: Duration = Duration::from_secs(5);
 
 pub struct ReporterConfig {
     pub cell: String,
@@ -32,7 +32,8 @@ pub fn run(config: ReporterConfig, shared: Arc<LoopShared>) -> anyhow::Result<()
     health.event(HealthEvent::Started, &counters, "")?;
     let mut next_heartbeat = Instant::now() + config.heartbeat_period;
     let mut ticks_at_last_heartbeat = u64::MAX;
-    let mut reported_drops = 0;
+    let mut reported_drops = [0u64; 3];
+    let mut last_drop_warning = Instant::now() - WARNING_PERIOD;
     let mut reported_missed = 0;
     let mut last_missed_warning = Instant::now();
     while !shared.finished.load(Ordering::Acquire) {
@@ -50,13 +51,21 @@ pub fn run(config: ReporterConfig, shared: Arc<LoopShared>) -> anyhow::Result<()
             tracing::error!("{detail}");
             health.event(HealthEvent::Error, &counters, &detail)?;
         }
-        let dropped = shared.events_dropped.load(Ordering::Relaxed);
-        if dropped != reported_drops {
-            tracing::warn!("{} loop events dropped (input flood)", dropped - reported_drops);
-            reported_drops = dropped;
+        let drop_counters = [
+            (&shared.events_dropped, "error events (a flood of bad input)"),
+            (&shared.commands_dropped, "arm commands (a command flood)"),
+            (&shared.states_dropped, "arm states (the I/O thread fell behind)"),
+        ];
+        for ((counter, what), reported) in drop_counters.into_iter().zip(reported_drops.iter_mut()) {
+            let dropped = counter.load(Ordering::Relaxed);
+            if dropped != *reported && last_drop_warning.elapsed() >= WARNING_PERIOD {
+                last_drop_warning = Instant::now();
+                tracing::warn!("{} {what} dropped", dropped - *reported);
+                *reported = dropped;
+            }
         }
         let missed = shared.missed_deadlines.load(Ordering::Relaxed);
-        if missed != reported_missed && last_missed_warning.elapsed() >= MISSED_WARNING_PERIOD {
+        if missed != reported_missed && last_missed_warning.elapsed() >= WARNING_PERIOD {
             // Throttled, like ros2_control's overrun warnings.
             tracing::warn!(
                 tick = shared.ticks.load(Ordering::Relaxed),

@@ -36,11 +36,9 @@ pub struct RtLoop {
     cloth: Option<ClothLink>,
     stats: LoopStatistics,
     realtime_flags: u32,
-    sequence: u64,
     tick: u64,
     /// (wake-up lateness, compute) of the last tick, nanoseconds.
     last_timing: (u64, u64),
-    last_lost: u64,
 }
 
 impl RtLoop {
@@ -52,10 +50,8 @@ impl RtLoop {
             cloth,
             stats: LoopStatistics::default(),
             realtime_flags,
-            sequence: 0,
             tick: 0,
             last_timing: (0, 0),
-            last_lost: 0,
         }
     }
 
@@ -155,15 +151,13 @@ impl RtLoop {
         self.tick += 1;
         let window = self.stats.last_window();
         let missed = robot.lost_commands;
-        if missed != self.last_lost {
-            self.shared.missed_deadlines.store(missed, Ordering::Relaxed);
-            self.last_lost = missed;
-        }
+        self.shared.missed_deadlines.store(missed, Ordering::Relaxed);
         let tcp = fr3_model::tcp_pose(&robot.q).to_homogeneous();
         let mut column_major = [0.0; 16];
         column_major.copy_from_slice(tcp.as_slice());
         let mut state = ArmState::zeroed();
-        state.header = MessageHeader::new(self.sequence, monotonic_ns());
+        // One state per tick: the tick numbers the messages.
+        state.header = MessageHeader::new(self.tick - 1, monotonic_ns());
         state.tick = self.tick;
         state.robot_tick = robot.robot_tick;
         state.q = robot.q;
@@ -193,9 +187,6 @@ impl RtLoop {
         if self.shared.states.push(state).is_err() {
             self.shared.states_dropped.fetch_add(1, Ordering::Relaxed);
         }
-        self.sequence += 1;
         self.shared.ticks.store(self.tick, Ordering::Relaxed);
-        self.shared.mode.store(out.mode as u32, Ordering::Relaxed);
-        self.shared.faults.store(out.faults, Ordering::Relaxed);
     }
 }
