@@ -12,7 +12,7 @@ use cell_contract::{
     StretchParams, MAX_TRAJECTORY_POINTS,
 };
 use cell_ipc::{ArmCommandPublisher, ArmStateSubscriber, CellNode};
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use serde_json::json;
 
 const KEEPALIVE_PERIOD: Duration = Duration::from_millis(50);
@@ -227,13 +227,7 @@ pub fn gripper(cell: &str, arm: ArmId, grasp: bool) -> anyhow::Result<ExitCode> 
 }
 
 fn base_pose(config: &cell_config::CellConfig, arm: ArmId) -> Isometry3<f64> {
-    let pose = match arm {
-        ArmId::Left => &config.arms.left.base,
-        ArmId::Right => &config.arms.right.base,
-    };
-    let [r, p, y] = pose.euler_xyz;
-    let [x, yy, z] = pose.position;
-    Isometry3::from_parts(Translation3::new(x, yy, z), UnitQuaternion::from_euler_angles(r, p, y))
+    config.arms.by_name(arm.name()).expect("the config has both arms").base.to_isometry()
 }
 
 /// Both arms pull their TCPs apart along the line between them until the cloth's

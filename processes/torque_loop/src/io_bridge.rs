@@ -40,15 +40,11 @@ impl IoBridge {
     /// on the thread that made them, so call this on the I/O thread.
     pub fn open(cell: &str, node_name: &str, arm: ArmId, with_partner: bool, shared: Arc<LoopShared>) -> Result<Self, IpcError> {
         let node = CellNode::create(cell, node_name)?;
-        let partner_arm = match arm {
-            ArmId::Left => ArmId::Right,
-            ArmId::Right => ArmId::Left,
-        };
         let ports = IoPorts {
             state: node.arm_state_publisher(arm)?,
             trajectory: node.trajectory_subscriber(arm)?,
             command: node.arm_command_subscriber(arm)?,
-            partner: if with_partner { Some(node.arm_state_subscriber(partner_arm)?) } else { None },
+            partner: if with_partner { Some(node.arm_state_subscriber(arm.other())?) } else { None },
         };
         Ok(Self { _node: node, ports, shared, pending: None })
     }

@@ -3,12 +3,11 @@
 
 use arm_control::{ControllerConfig, ForceEstimatorConfig, JointImpedance, StretchConfig};
 use arm_safety::{TrackingGuard, TrajectoryCheck};
-use cell_config::{ArmBackend as ArmBackendKind, CellConfig, Pose};
+use cell_config::{ArmBackend as ArmBackendKind, CellConfig};
 use cell_contract::ArmId;
 use cell_process::realtime::RealtimeRequest;
 use fr3_hardware::sim::SimFr3Config;
 use fr3_hardware::Pacing;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
 use crate::rt_loop::ClothLink;
 
@@ -24,19 +23,12 @@ pub struct TorqueLoopSettings {
     pub q_start: [f64; 7],
 }
 
-pub fn pose_isometry(pose: &Pose) -> Isometry3<f64> {
-    let [roll, pitch, yaw] = pose.euler_xyz;
-    let [x, y, z] = pose.position;
-    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(roll, pitch, yaw))
-}
-
 impl TorqueLoopSettings {
     pub fn from_config(config: &CellConfig, arm: ArmId, pacing: Pacing) -> Self {
         let t = &config.torque_loop;
-        let (mine, partner) = match arm {
-            ArmId::Left => (&config.arms.left, &config.arms.right),
-            ArmId::Right => (&config.arms.right, &config.arms.left),
-        };
+        // ArmId names are exactly the config's two arm tables.
+        let of = |a: ArmId| config.arms.by_name(a.name()).expect("[arms] has left and right");
+        let (mine, partner) = (of(arm), of(arm.other()));
         let controller = ControllerConfig {
             impedance: JointImpedance { stiffness: t.stiffness, damping: t.damping, armature: fr3_model::FR3_ARMATURE },
             command_timeout_ns: t.command_timeout_ms * 1_000_000,
@@ -61,7 +53,7 @@ impl TorqueLoopSettings {
             ..SimFr3Config::default()
         };
         let cloth = ClothLink {
-            base_from_partner_base: pose_isometry(&mine.base).inverse() * pose_isometry(&partner.base),
+            base_from_partner_base: mine.base.to_isometry().inverse() * partner.base.to_isometry(),
             slack_length_m: s.cloth.slack_length_m,
             stiffness_n_m: s.cloth.stiffness_n_m,
         };

@@ -27,6 +27,14 @@ impl ArmId {
         self as usize
     }
 
+    /// The other arm of the cell.
+    pub fn other(self) -> Self {
+        match self {
+            ArmId::Left => ArmId::Right,
+            ArmId::Right => ArmId::Left,
+        }
+    }
+
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|a| a.name() == name)
     }

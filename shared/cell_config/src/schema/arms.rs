@@ -10,6 +10,17 @@ pub struct ArmsConfig {
     pub right: ArmConfig,
 }
 
+impl ArmsConfig {
+    /// The arm called `name` ("left" or "right").
+    pub fn by_name(&self, name: &str) -> Option<&ArmConfig> {
+        match name {
+            "left" => Some(&self.left),
+            "right" => Some(&self.right),
+            _ => None,
+        }
+    }
+}
+
 /// `[arms.<side>]`: one arm.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
