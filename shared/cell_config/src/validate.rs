@@ -53,6 +53,8 @@ pub fn validate(config: &CellConfig) -> Vec<Violation> {
     supervisor(&mut c, config);
     torque_loop(&mut c, config);
     sim(&mut c, config);
+    world(&mut c, config);
+    planner(&mut c, config);
     processes(&mut c, config);
     c.out
 }
@@ -711,4 +713,79 @@ fn check_capacity<'a>(
             ),
         );
     }
+}
+
+fn world(c: &mut Checker, cfg: &CellConfig) {
+    let w = &cfg.world;
+    c.range_f("world.padding_m", w.padding_m, 0.0, 0.2, "metres");
+    let mut names: Vec<&str> = Vec::new();
+    for (i, b) in w.boxes.iter().enumerate() {
+        let key = format!("world.box[{i}]");
+        let ok = !b.name.is_empty() && b.name.len() <= 32 && b.name.chars().all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_');
+        if !ok {
+            c.push(format!("{key}.name"), format!("{key}.name = {:?}: expected 1..=32 characters from [a-z0-9_]", b.name));
+        } else if names.contains(&b.name.as_str()) {
+            c.push(format!("{key}.name"), format!("{key}.name = {:?}: expected a unique box name (used twice)", b.name));
+        }
+        names.push(&b.name);
+        pose(c, &format!("{key}.pose"), &b.pose);
+        for (j, v) in b.size_m.iter().enumerate() {
+            c.range_f_above(&format!("{key}.size_m[{j}]"), *v, 0.0, 20.0, "metres");
+        }
+    }
+    for (j, v) in w.camera_size_m.iter().enumerate() {
+        c.range_f(&format!("world.camera_size_m[{j}]"), *v, 0.0, 2.0, "metres");
+    }
+    let cl = &w.cloth;
+    c.range_f_above("world.cloth.voxel_m", cl.voxel_m, 0.0, 0.5, "metres");
+    if cl.voxel_m.is_finite() && !(cl.sphere_radius_m >= cl.voxel_m / 2.0 && cl.sphere_radius_m <= 0.5) {
+        c.push(
+            "world.cloth.sphere_radius_m",
+            format!(
+                "world.cloth.sphere_radius_m = {}: expected world.cloth.voxel_m / 2 ({})..=0.5 (metres; smaller spheres leave gaps)",
+                cl.sphere_radius_m,
+                cl.voxel_m / 2.0
+            ),
+        );
+    }
+    let [near, far] = cl.depth_range_m;
+    if !(near.is_finite() && far.is_finite() && 0.0 < near && near < far && far <= 20.0) {
+        c.push("world.cloth.depth_range_m", format!("world.cloth.depth_range_m = [{near}, {far}]: expected 0 < near < far <= 20 (metres)"));
+    }
+    for j in 0..3 {
+        let (lo, hi) = (cl.region_min_m[j], cl.region_max_m[j]);
+        if !(lo.is_finite() && hi.is_finite() && lo < hi && lo.abs() <= 10.0 && hi.abs() <= 10.0) {
+            c.push(
+                format!("world.cloth.region_max_m[{j}]"),
+                format!("world.cloth.region_min_m[{j}] = {lo}, region_max_m[{j}] = {hi}: expected min < max, each in -10..=10 (metres)"),
+            );
+        }
+    }
+    c.range_i("world.cloth.pixel_stride", cl.pixel_stride, 1, 32, "pixels");
+}
+
+fn planner(c: &mut Checker, cfg: &CellConfig) {
+    let p = &cfg.planner;
+    c.range_f_above("planner.reach_m", p.reach_m, 0.0, 1.0, "metres; the FR3 reaches 0.855");
+    c.range_f("planner.grasp_depth_m", p.grasp_depth_m, 0.0, 0.1, "metres");
+    if p.approach_offsets_m.is_empty() || p.approach_offsets_m.len() > 16 {
+        c.push("planner.approach_offsets_m", format!("planner.approach_offsets_m has {} entries: expected 1..=16 offsets", p.approach_offsets_m.len()));
+    }
+    let mut previous = 0.0;
+    for (i, v) in p.approach_offsets_m.iter().enumerate() {
+        let key = format!("planner.approach_offsets_m[{i}]");
+        if !(v.is_finite() && *v > previous && *v <= 0.5) {
+            c.push(key.clone(), format!("{key} = {v}: expected increasing offsets in (0, 0.5] (metres), each above the previous {previous}"));
+        }
+        previous = if v.is_finite() { *v } else { previous };
+    }
+    c.range_f_above("planner.q7_step_rad", p.q7_step_rad, 0.0, 1.0, "radians");
+    fr3_joints(c, "planner.q_desired", &p.q_desired);
+    c.range_f("planner.clearance_margin_m", p.clearance_margin_m, 0.001, 0.1, "metres");
+    c.range_f_above("planner.rrt_step_rad", p.rrt_step_rad, 0.0, 1.0, "radians");
+    c.range_i("planner.rrt_max_samples", p.rrt_max_samples, 10, 1_000_000, "samples");
+    c.range_i("planner.shortcut_attempts", p.shortcut_attempts, 0, 100_000, "attempts");
+    c.range_i("planner.seed", p.seed, 0, i64::MAX as i128, "seed");
+    c.range_f_above("planner.limit_fraction", p.limit_fraction, 0.0, 1.0, "fraction of the FR3 limits");
+    c.range_i("planner.sample_period_ms", p.sample_period_ms, 1, 100, "milliseconds");
 }

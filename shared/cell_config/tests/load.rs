@@ -186,7 +186,7 @@ fn wrong_type_names_line_and_types() {
 
 #[test]
 fn wrong_type_inside_an_array_and_wrong_length() {
-    let text = edited("q_near    = [0.0,  0.10,", "q_near    = [0.0,  \"x\",");
+    let text = edited("q_near    = [0.0, -0.323,", "q_near    = [0.0, \"x\",");
     let e = only_error(&text);
     assert_eq!(e.key, "holding.q_near[1]");
     assert_eq!(e.line, Some(line_of(&text, "q_near    =")));
@@ -257,8 +257,8 @@ fn rate_out_of_range() {
 #[test]
 fn joint_outside_fr3_limit_names_joint_and_limit() {
     let text = edited(
-        "q_default = [0.0, -0.30, 0.0, -2.20,",
-        "q_default = [0.0, -0.30, 0.0, -0.10,",
+        "q_default = [0.0, -0.877, 0.0, -2.085,",
+        "q_default = [0.0, -0.877, 0.0, -0.10,",
     );
     let e = only_error(&text);
     assert_eq!(e.key, "holding.q_default[3]");
@@ -266,7 +266,7 @@ fn joint_outside_fr3_limit_names_joint_and_limit() {
     assert!(e.message.contains("joint 4 (index 3)"), "{}", e.message);
     assert!(e.message.contains("upper limit -0.1518"), "{}", e.message);
 
-    let text = edited("1.90, 0.785]", "0.5, 0.785]");
+    let text = edited("2.779, 0.785]\nq_near", "0.5, 0.785]\nq_near");
     let e = only_error(&text);
     assert_eq!(e.key, "holding.q_default[5]");
     assert!(e.message.contains("lower limit 0.5445"), "{}", e.message);

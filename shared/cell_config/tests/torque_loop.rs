@@ -36,7 +36,7 @@ fn embedded_default_has_the_documented_values() {
     assert_eq!(c.arms.left.q_start, c.holding.q_default);
     assert_eq!(
         c.arms.right.q_start,
-        [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+        [1.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
     );
 
     let t = &c.torque_loop;
@@ -427,7 +427,7 @@ fn unknown_keys_in_the_other_new_tables() {
     assert_eq!(e.key, "torque_loop.realtime.priority");
 
     let text = edited(
-        "q_start = [0.0, -0.785,",
+        "q_start = [1.0, -0.785,",
         "home = 1\nq_start = [0.0, -0.785,",
     );
     let e = only_error(&text);
@@ -444,7 +444,7 @@ fn missing_new_keys_are_reported_at_their_table() {
     assert_eq!(e.line, Some(line_of(&text, "[sim.cloth]")));
 
     let text = edited(
-        "q_start = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]\n",
+        "q_start = [1.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]\n",
         "",
     );
     let e = only_error(&text);
@@ -563,21 +563,21 @@ fn backend_defaults_to_sim_and_unknown_backends_are_rejected() {
 #[test]
 fn q_start_outside_fr3_limits_names_the_joint() {
     let text = edited(
-        "q_start = [0.0, -0.785, 0.0, -2.356,",
-        "q_start = [0.0, -0.785, 0.0, -0.1,",
+        "q_start = [1.0, -0.785, 0.0, -2.356,",
+        "q_start = [1.0, -0.785, 0.0, -0.1,",
     );
     let e = only_error(&text);
     assert_eq!(e.kind, ErrorKind::Invalid);
     assert_eq!(e.key, "arms.right.q_start[3]");
-    let line = line_of(&text, "q_start = [0.0, -0.785, 0.0, -0.1,");
+    let line = line_of(&text, "q_start = [1.0, -0.785, 0.0, -0.1,");
     assert_eq!(
         e.to_string(),
         format!("{FILE}:{line}: arms.right.q_start[3] = -0.1: FR3 joint 4 (index 3) is above its upper limit -0.1518 rad; expected -3.0421..=-0.1518 (radians)")
     );
 
     let text = edited(
-        "q_start = [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]",
-        "q_start = [-3.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785]",
+        "q_start = [0.0, -0.877, 0.0, -2.085, 0.0, 2.779, 0.785]",
+        "q_start = [-3.0, -0.877, 0.0, -2.085, 0.0, 2.779, 0.785]",
     );
     let e = only_error(&text);
     assert_eq!(e.key, "arms.left.q_start[0]");

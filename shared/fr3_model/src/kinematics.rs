@@ -21,7 +21,7 @@ pub struct LinkPoses {
 
 /// Poses of frames 1..=7 in the base frame, rotation-matrix form (what the recursions
 /// in this crate consume; quaternions would cost a conversion per use).
-pub(crate) fn link_frames(q: &Joints) -> [IsometryMatrix3<f64>; 7] {
+pub fn link_frames(q: &Joints) -> [IsometryMatrix3<f64>; 7] {
     let mut frames = [IsometryMatrix3::identity(); 7];
     let mut parent = IsometryMatrix3::identity();
     for (j, frame) in frames.iter_mut().enumerate() {

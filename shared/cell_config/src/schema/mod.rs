@@ -12,6 +12,7 @@ mod qos;
 mod sim;
 mod supervisor;
 mod torque_loop;
+mod world;
 
 pub use arms::{ArmBackend, ArmConfig, ArmsConfig, HoldingConfig};
 pub use camera::{CameraConfig, CameraSource, Intrinsics, ReplayConfig};
@@ -21,6 +22,7 @@ pub use qos::{FrameQos, HealthQos, QosConfig};
 pub use sim::{ClothConfig, SimConfig};
 pub use supervisor::SupervisorConfig;
 pub use torque_loop::{RealtimeConfig, StretchConfig, TorqueLoopConfig};
+pub use world::{BoxObstacle, ClothObstacleConfig, PlannerConfig, WorldConfig};
 
 use serde::{Deserialize, Serialize};
 
@@ -36,6 +38,8 @@ pub struct CellConfig {
     pub supervisor: SupervisorConfig,
     pub torque_loop: TorqueLoopConfig,
     pub sim: SimConfig,
+    pub world: WorldConfig,
+    pub planner: PlannerConfig,
     /// The process graph, in start order (`[[process]]` tables).
     #[serde(rename = "process")]
     pub processes: Vec<ProcessConfig>,
