@@ -192,6 +192,24 @@ pub enum TrajectoryRejection {
     },
 }
 
+impl TrajectoryRejection {
+    /// The index of the offending point, for the rejections that have one.
+    pub fn point(&self) -> Option<usize> {
+        use TrajectoryRejection::*;
+        match *self {
+            NonFinite { point, .. }
+            | Timing { point, .. }
+            | PositionLimit { point, .. }
+            | VelocityLimit { point, .. }
+            | AccelerationLimit { point, .. }
+            | JerkLimit { point, .. }
+            | Discontinuity { point, .. }
+            | NotAtRest { point, .. } => Some(point),
+            InvalidConfig { .. } | Empty | StartTime { .. } | StartMismatch { .. } => None,
+        }
+    }
+}
+
 impl fmt::Display for TrajectoryRejection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         use TrajectoryRejection::*;

@@ -779,6 +779,7 @@ fn planner(c: &mut Checker, cfg: &CellConfig) {
         }
         previous = if v.is_finite() { *v } else { previous };
     }
+    c.range_f("planner.hand_in_cloth_m", p.hand_in_cloth_m, 0.0, 0.5, "metres");
     c.range_f_above("planner.q7_step_rad", p.q7_step_rad, 0.0, 1.0, "radians");
     fr3_joints(c, "planner.q_desired", &p.q_desired);
     c.range_f("planner.clearance_margin_m", p.clearance_margin_m, 0.001, 0.1, "metres");

@@ -165,25 +165,33 @@ pub fn branch_of(q: &Joints) -> Option<usize> {
         .map(|(i, _)| i)
 }
 
+/// Calls `each` with every valid solution for q7 from the lower to the upper limit
+/// in `step_rad` steps (nothing for a step that is not a positive finite number).
+pub fn ik_sweep(o_t_ee: &Matrix4<f64>, step_rad: f64, q_actual: &Joints, mut each: impl FnMut(Joints)) {
+    if !(step_rad > 0.0 && step_rad.is_finite()) {
+        return;
+    }
+    let mut q7 = Q_LOWER[6] + step_rad / 2.0;
+    while q7 < Q_UPPER[6] {
+        for q in ik_solutions(o_t_ee, q7, q_actual).into_iter().flatten() {
+            each(q);
+        }
+        q7 += step_rad;
+    }
+}
+
 /// The q7 sweep of the grasp step: every valid solution for q7 from the lower to the
 /// upper limit in `step_rad` steps, and the one closest (Euclidean, joint space) to
 /// `desired`. Returns (closest, number of valid solutions found).
 pub fn ik_sweep_closest(o_t_ee: &Matrix4<f64>, step_rad: f64, q_actual: &Joints, desired: &Joints) -> (Option<Joints>, usize) {
-    if !(step_rad > 0.0 && step_rad.is_finite()) {
-        return (None, 0);
-    }
     let (mut best, mut best_d, mut found) = (None, f64::INFINITY, 0);
-    let mut q7 = Q_LOWER[6] + step_rad / 2.0;
-    while q7 < Q_UPPER[6] {
-        for q in ik_solutions(o_t_ee, q7, q_actual).into_iter().flatten() {
-            found += 1;
-            let d: f64 = q.iter().zip(desired).map(|(a, b)| (a - b) * (a - b)).sum();
-            if d < best_d {
-                best_d = d;
-                best = Some(q);
-            }
+    ik_sweep(o_t_ee, step_rad, q_actual, |q| {
+        found += 1;
+        let d: f64 = q.iter().zip(desired).map(|(a, b)| (a - b) * (a - b)).sum();
+        if d < best_d {
+            best_d = d;
+            best = Some(q);
         }
-        q7 += step_rad;
-    }
+    });
     (best, found)
 }

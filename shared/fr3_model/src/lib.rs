@@ -35,6 +35,6 @@ pub use kinematics::{
     flange_jacobian, flange_pose, forward_kinematics, tcp_jacobian, tcp_pose, tool_jacobian,
     tool_pose, Jacobian, LinkPoses,
 };
-pub use inverse_kinematics::{branch_of, ik_case_consistent, ik_solutions, ik_sweep_closest, IkSolutions};
+pub use inverse_kinematics::{branch_of, ik_case_consistent, ik_solutions, ik_sweep, ik_sweep_closest, IkSolutions};
 pub use limits::{velocity_limits, within_position_limits};
 pub use model::Fr3Model;

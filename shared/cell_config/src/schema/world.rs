@@ -59,6 +59,9 @@ pub struct PlannerConfig {
     /// Pre-grasp poses checked back along the grasp z-axis, metres; the approach
     /// runs from the largest through the others to the grasp.
     pub approach_offsets_m: Vec<f64>,
+    /// Approach poses closer than this to the grasp may have the hand and link7 in
+    /// the cloth (the fingers enter it over the last centimetres), metres.
+    pub hand_in_cloth_m: f64,
     /// Step of the q7 sweep of the IK, radians.
     pub q7_step_rad: f64,
     /// Among all IK solutions the one closest to this configuration is taken.

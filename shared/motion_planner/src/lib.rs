@@ -1,0 +1,29 @@
+//! `motion_planner`: from grasp candidates to a trajectory the right arm can run.
+//!
+//! * [`motion_check`]: configurations and straight joint-space edges against the
+//!   [`collision_world::CollisionWorld`], with a step size that bounds how far any
+//!   point of the arm moves between two checks;
+//! * [`rrt_connect`] and [`shortcut`]: a collision-free joint path;
+//! * [`time_parameterization`]: the path as a trajectory within the FR3 limits,
+//!   accepted by the torque loop's own [`arm_safety::TrajectoryCheck`];
+//! * [`motion_plan`]: the three together, [`plan_motion`];
+//! * [`grasp_selection`]: Algorithm 1's choice among ranked candidates (reach,
+//!   IK sweep, joint limits, collision of the grasp and of its approach, plan);
+//! * [`holding_sequence`]: Algorithm 1's retries with the holding arm at
+//!   `q_default`, `q_near`, `q_far`.
+
+pub mod benchmark_scene;
+pub mod grasp_selection;
+pub mod holding_sequence;
+pub mod motion_check;
+pub mod motion_plan;
+pub mod planner_settings;
+pub mod rrt_connect;
+pub mod shortcut;
+pub mod time_parameterization;
+
+pub use grasp_selection::{select_grasp, CandidateRejection, CandidateVerdict, GraspGoal, GraspSelection};
+pub use holding_sequence::{run_algorithm1, GraspAttempt, GraspFailure, HoldingAction, HoldingSequence, HoldingStep};
+pub use motion_check::MotionChecker;
+pub use motion_plan::{plan_motion, plan_through, MotionPlan, PlanError};
+pub use planner_settings::PlannerSettings;
