@@ -5,6 +5,7 @@ mod dataset;
 mod ik;
 mod down;
 mod live_view;
+mod plan;
 mod status;
 mod up;
 
@@ -56,6 +57,26 @@ enum Command {
     },
     /// FR3 analytical IK on JSON lines (stdin → stdout): {"O_T_EE":[16, column-major],"q7":..,"q_actual":[7]}.
     Ik,
+    /// Plan one arm motion to a TCP pose in the configured world and print it as JSON
+    /// (waypoints, duration, limit usage) or the reason there is none.
+    Plan {
+        #[command(flatten)]
+        process: ProcessArgs,
+        /// The arm that moves (default right, the grasping arm).
+        #[arg(long, value_parser = arm_name, default_value = "right")]
+        arm: ArmId,
+        /// Start configuration, seven comma-separated joint angles in radians
+        /// (default: the arm's q_start).
+        #[arg(long, allow_hyphen_values = true)]
+        from: Option<String>,
+        /// Goal TCP pose: {"position":[x,y,z],"euler_xyz":[r,p,y]} in the world, or
+        /// {"O_T_EE":[16 numbers, column-major]} in the arm's base frame.
+        #[arg(long)]
+        to_pose: String,
+        /// Add the benchmark scene's hanging sheet (40 x 55 cm) as the cloth.
+        #[arg(long)]
+        sheet: bool,
+    },
     /// ICRA 2024 dataset tools.
     Dataset {
         #[command(subcommand)]
@@ -131,6 +152,21 @@ fn run_arm(process: &ProcessArgs, command: ArmCommand) -> anyhow::Result<ExitCod
     }
 }
 
+fn run_plan(process: &ProcessArgs, arm: ArmId, from: Option<String>, to_pose: String, sheet: bool) -> anyhow::Result<ExitCode> {
+    let (loaded, _) = process.load().map_err(anyhow::Error::msg)?;
+    let from = match from {
+        Some(text) => {
+            let values = text
+                .split(',')
+                .map(|v| v.trim().parse::<f64>().map_err(|_| anyhow::anyhow!("--from: `{v}` is not a number (expected 7 comma-separated radians)")))
+                .collect::<anyhow::Result<Vec<f64>>>()?;
+            Some(<[f64; 7]>::try_from(values).map_err(|v| anyhow::anyhow!("--from: expected 7 joint angles, got {}", v.len()))?)
+        }
+        None => None,
+    };
+    plan::run(&loaded.config, &plan::PlanRequest { arm, from, to_pose, sheet })
+}
+
 fn main() -> ExitCode {
     cell_process::init_logging("cell");
     let cli = Cli::parse();
@@ -140,6 +176,7 @@ fn main() -> ExitCode {
         Command::Status { name, json } => status::run(&name, json),
         Command::Arm { process, command } => run_arm(&process, command),
         Command::Ik => ik::run(),
+        Command::Plan { process, arm, from, to_pose, sheet } => run_plan(&process, arm, from, to_pose, sheet),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
         Command::Dataset { command: DatasetCommand::Check { root, json } } => dataset::check(&root, json),
     };

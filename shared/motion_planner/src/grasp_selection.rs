@@ -95,11 +95,13 @@ fn ik_by_distance(base_from_tcp: &Isometry3<f64>, settings: &PlannerSettings, q_
     found.into_iter().map(|(_, q)| q).collect()
 }
 
-/// The solution closest to `desired` that `world` accepts: the paper takes the
-/// closest outright; going down the list instead keeps a grasp whose closest
-/// solution happens to put the elbow into the cloth.
-fn closest_free_ik(
+/// The solution closest to `desired` that `world` accepts for `arm`: the
+/// paper takes the closest outright; going down the list instead keeps a grasp
+/// whose closest solution happens to put the elbow into the cloth. `Err(None)`: no
+/// IK solution at all; `Err(Some(c))`: every one collides, the closest with `c`.
+pub fn closest_free_ik(
     world: &CollisionWorld,
+    arm: ArmId,
     base_from_tcp: &Isometry3<f64>,
     settings: &PlannerSettings,
     q_actual: &Joints,
@@ -109,7 +111,7 @@ fn closest_free_ik(
     let solutions = ik_by_distance(base_from_tcp, settings, q_actual, desired);
     let mut first_collision = None;
     for q in solutions {
-        match world.check(ArmId::Right, &q, cloth) {
+        match world.check(arm, &q, cloth) {
             Ok(()) => return Ok(q),
             Err(c) => {
                 first_collision.get_or_insert(c);
@@ -120,7 +122,9 @@ fn closest_free_ik(
 }
 
 /// Reach, IK and collision checks of one grasp (`world_from_grasp` in the contract's
-/// convention) for the right arm at `q_actual`.
+/// convention) for the right arm at `q_actual`. `world` should carry the planner's
+/// clearance margin in its padding ([`planning_world`]), so that what passes here
+/// also passes the motion planner.
 pub fn evaluate_candidate(
     world: &CollisionWorld,
     settings: &PlannerSettings,
@@ -138,7 +142,7 @@ pub fn evaluate_candidate(
     if distance_m > settings.reach_m {
         return Err(CandidateRejection::OutOfReach { distance_m, reach_m: settings.reach_m });
     }
-    let q_grasp = closest_free_ik(world, &base_from_tcp, settings, q_actual, &settings.q_desired, ClothContact::HandAllowed)
+    let q_grasp = closest_free_ik(world, arm, &base_from_tcp, settings, q_actual, &settings.q_desired, ClothContact::HandAllowed)
         .map_err(|c| c.map_or(CandidateRejection::NoIk, CandidateRejection::GraspInCollision))?;
     let mut approach = Vec::with_capacity(settings.approach_offsets_m.len());
     // Nearest first, each closest to the one before: the arm slides in without
@@ -147,7 +151,7 @@ pub fn evaluate_candidate(
     for &offset_m in settings.approach_offsets_m.iter() {
         let pose = base_from_tcp * along_z(-offset_m);
         let cloth = if offset_m < settings.hand_in_cloth_m { ClothContact::HandAllowed } else { ClothContact::Forbidden };
-        let q = closest_free_ik(world, &pose, settings, q_actual, &previous, cloth).map_err(|c| match c {
+        let q = closest_free_ik(world, arm, &pose, settings, q_actual, &previous, cloth).map_err(|c| match c {
             None => CandidateRejection::NoApproachIk { offset_m },
             Some(collision) => CandidateRejection::ApproachInCollision { offset_m, collision },
         })?;
@@ -173,14 +177,21 @@ pub fn plan_grasp(world: &CollisionWorld, settings: &PlannerSettings, goal: &Gra
     plan_through(world, ArmId::Right, q_actual, &first, &legs, settings)
 }
 
+/// `world` with the planner's clearance margin added to the padding: the world the
+/// motion planner checks in.
+pub fn planning_world(world: &CollisionWorld, settings: &PlannerSettings) -> CollisionWorld {
+    world.with_padding(world.padding_m() + settings.clearance_margin_m)
+}
+
 /// Algorithm 1's selection over `candidates` (sorted by descending confidence) for
 /// the right arm at `q_actual`, in `world` (holding arm and cloth as they are now).
 pub fn select_grasp(world: &CollisionWorld, settings: &PlannerSettings, candidates: &[GraspCandidate], q_actual: &Joints) -> GraspSelection {
     let mut verdicts = Vec::with_capacity(candidates.len());
     let mut in_reach = 0;
+    let checked = planning_world(world, settings);
     for (index, c) in candidates.iter().enumerate() {
         let pose = transform_to_isometry(&c.world_from_grasp.column_major);
-        let outcome = evaluate_candidate(world, settings, &pose, q_actual).and_then(|goal| {
+        let outcome = evaluate_candidate(&checked, settings, &pose, q_actual).and_then(|goal| {
             plan_grasp(world, settings, &goal, q_actual).map(|plan| (goal, plan)).map_err(CandidateRejection::NoMotion)
         });
         if !matches!(outcome, Err(CandidateRejection::OutOfReach { .. } | CandidateRejection::NotFinite)) {
