@@ -52,14 +52,14 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
     if l24 + l46 < l26 || l24 + l26 < l46 || l26 + l46 < l24 {
         return out;
     }
-    let theta246 = ((ll24 + ll46 - ll26) / 2.0 / l24 / l46).clamp(-1.0, 1.0).acos();
+    let theta246 = triangle_angle(l24, l46, l26);
     let q4 = theta246 + theta_h46 + theta_342 - 2.0 * std::f64::consts::PI;
     if !(q4 > Q_LOWER[3] && q4 < Q_UPPER[3]) {
         return out;
     }
 
     // q6: two cases.
-    let theta462 = ((ll26 + ll46 - ll24) / 2.0 / l26 / l46).clamp(-1.0, 1.0).acos();
+    let theta462 = triangle_angle(l26, l46, l24);
     let theta26h = theta_46h + theta462;
     let d26 = -l26 * theta26h.cos();
     let z6 = z_ee.cross(&x6);
@@ -98,7 +98,8 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
             [(q_actual[0], 0.0), (q_actual[0], 0.0)]
         } else {
             let q1 = v2p.y.atan2(v2p.x);
-            let q2 = (v2p.z / l2p).clamp(-1.0, 1.0).acos();
+            // atan2, not acos(z / l): acos loses half the digits near q2 = 0.
+            let q2 = v2p.x.hypot(v2p.y).atan2(v2p.z);
             let q1_flipped = if q1 < 0.0 { q1 + std::f64::consts::PI } else { q1 - std::f64::consts::PI };
             [(q1, q2), (q1_flipped, -q2)]
         };
@@ -138,6 +139,18 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
         }
     }
     out
+}
+
+/// The angle between sides `a` and `b` of the triangle with third side `c`, in a
+/// form that keeps full precision near 0 and pi (Kahan's): the law of cosines
+/// through acos loses half the digits there, and the elbow case's boundary
+/// q4 = -0.467 rad is exactly where the shoulder-elbow-wrist angle reaches pi.
+fn triangle_angle(a: f64, b: f64, c: f64) -> f64 {
+    let (a, b) = (a.max(b), a.min(b));
+    let mu = if b >= c { c - (a - b) } else { b - (a - c) };
+    let num = ((a - b) + c) * mu;
+    let den = (a + (b + c)) * ((a - c) + b);
+    2.0 * num.max(0.0).sqrt().atan2(den.max(0.0).sqrt())
 }
 
 fn within(joint: usize, value: f64) -> bool {

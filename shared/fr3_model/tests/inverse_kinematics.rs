@@ -101,3 +101,45 @@ fn the_q7_sweep_returns_the_valid_solution_closest_to_the_desired_configuration(
     }
     assert_eq!(ik_sweep_closest(&pose(&[0.0; 7]), 0.0, &[0.0; 7], &[0.0; 7]), (None, 0));
 }
+
+/// The round trip: 10,000 configurations over the whole FR3 range with
+/// q4 < -0.467 rad (the elbow case the algorithm solves) and |q2| > 0.05 (off the
+/// shoulder singularity); the source must come back to 1e-9 rad.
+///
+/// Within 0.5 mrad of q4 = -0.467 shoulder, elbow and wrist line up (a singularity
+/// of the arm): there a pose rounded to 1e-16 by the forward kinematics no longer
+/// pins q3 and q5 to 1e-9 (errors up to 1.6e-9 were seen 1.3e-5 rad from the
+/// boundary), whatever solves it. Those few samples must reproduce the pose to
+/// 1e-12 and the source to 1e-8 instead.
+#[test]
+fn ten_thousand_round_trips_return_the_source_to_1e_9() {
+    let mut rng = SplitMix64::new(10_000);
+    let (mut worst, mut worst_near_singular, mut near_singular): (f64, f64, usize) = (0.0, 0.0, 0);
+    let mut n = 0;
+    while n < 10_000 {
+        let mut hi = Q_UPPER;
+        hi[3] = -0.467;
+        let q = rng.joints(&Q_LOWER, &hi);
+        if q[1].abs() <= 0.05 {
+            continue;
+        }
+        n += 1;
+        let target = pose(&q);
+        let solutions = ik_solutions(&target, q[6], &q);
+        let (best, closest) = solutions
+            .iter()
+            .flatten()
+            .map(|s| (max_diff(s, &q), *s))
+            .fold((f64::INFINITY, q), |a, b| if b.0 < a.0 { b } else { a });
+        if q[3] > -0.4675 {
+            near_singular += 1;
+            assert!(best < 1e-8, "source {q:?} comes back only to {best:e} rad");
+            assert!((pose(&closest) - target).abs().max() < 1e-12);
+            worst_near_singular = worst_near_singular.max(best);
+        } else {
+            assert!(best < 1e-9, "source {q:?} comes back only to {best:e} rad");
+            worst = worst.max(best);
+        }
+    }
+    eprintln!("worst round-trip error: {worst:e} rad; {near_singular} samples within 0.5 mrad of the elbow singularity, worst {worst_near_singular:e} rad");
+}
