@@ -23,7 +23,10 @@ pub const SUPERVISOR_SERVICES: &[&str] = &[
 
 /// Inputs that operator tools (`cell arm ...`) may publish when no process does, so a
 /// `[[process]]` may subscribe to them without another `[[process]]` publishing them.
+/// `inference/candidates`: recorded or hand-made candidates, replayed by a tool or a
+/// test harness, drive the planner without the model.
 pub const EXTERNAL_INPUT_SERVICES: &[&str] = &[
+    "inference/candidates",
     "planner/trajectory/left",
     "planner/trajectory/right",
     "arm/left/gripper",

@@ -111,6 +111,22 @@ impl ServiceQos {
         }
     }
 
+    /// Ranked grasp candidates (18 KB): inference publishes (or a tool replaying
+    /// recorded candidates), the planner and a viewer subscribe; a late joiner gets
+    /// the newest list at once.
+    pub const fn candidates() -> Self {
+        Self {
+            max_publishers: 2,
+            max_subscribers: 4,
+            max_nodes: 8,
+            subscriber_buffer: 4,
+            subscriber_max_borrowed: 1,
+            history: 1,
+            publisher_max_loans: 1,
+            safe_overflow: true,
+        }
+    }
+
     /// Samples one publisher preallocates.
     pub const fn samples_per_publisher(&self) -> usize {
         self.max_subscribers * (self.subscriber_buffer + self.subscriber_max_borrowed)

@@ -1,7 +1,7 @@
 use core::fmt::Debug;
 
 use cell_contract::{
-    qos::ServiceQos, ArmCommand, ArmId, ArmState, FrameHeader, GripperCommand, HealthMessage, JointTrajectory, ServiceNames,
+    qos::ServiceQos, ArmCommand, ArmId, ArmState, FrameHeader, GraspCandidates, GripperCommand, HealthMessage, JointTrajectory, ServiceNames,
     SupervisorStatus,
     CONTRACT_VERSION, CONTRACT_VERSION_ATTRIBUTE, FRAME_PAYLOAD_ALIGNMENT,
 };
@@ -32,6 +32,8 @@ pub type ArmCommandPublisher = Publisher<ipc::Service, ArmCommand, ()>;
 pub type ArmCommandSubscriber = Subscriber<ipc::Service, ArmCommand, ()>;
 pub type GripperCommandPublisher = Publisher<ipc::Service, GripperCommand, ()>;
 pub type GripperCommandSubscriber = Subscriber<ipc::Service, GripperCommand, ()>;
+pub type CandidatesPublisher = Publisher<ipc::Service, GraspCandidates, ()>;
+pub type CandidatesSubscriber = Subscriber<ipc::Service, GraspCandidates, ()>;
 pub type ControlNotifier = Notifier<ipc::Service>;
 pub type ControlListener = Listener<ipc::Service>;
 
@@ -39,6 +41,7 @@ const STATUS_QOS: ServiceQos = ServiceQos::latest_value(4);
 const ARM_STATE_QOS: ServiceQos = ServiceQos::arm_state();
 const TRAJECTORY_QOS: ServiceQos = ServiceQos::trajectory();
 const ARM_COMMAND_QOS: ServiceQos = ServiceQos::arm_command();
+const CANDIDATES_QOS: ServiceQos = ServiceQos::candidates();
 
 /// One process's membership in a cell: its iceoryx2 node and the cell's names.
 pub struct CellNode {
@@ -197,6 +200,14 @@ impl CellNode {
         self.fixed_subscriber(&self.names.gripper_command(arm), &ARM_COMMAND_QOS)
     }
 
+    pub fn candidates_publisher(&self) -> Result<CandidatesPublisher, IpcError> {
+        self.fixed_publisher(&self.names.inference_candidates(), &CANDIDATES_QOS)
+    }
+
+    pub fn candidates_subscriber(&self) -> Result<CandidatesSubscriber, IpcError> {
+        self.fixed_subscriber(&self.names.inference_candidates(), &CANDIDATES_QOS)
+    }
+
     /// Event service named like the pub-sub service it signals (iceoryx2 keys
     /// services by name and pattern, so both coexist).
     fn event_service(
@@ -250,6 +261,8 @@ impl CellNode {
             builder.publish_subscribe::<HealthMessage>().open().ok().map(counts)
         } else if service == self.names.supervisor_status() {
             builder.publish_subscribe::<SupervisorStatus>().open().ok().map(counts)
+        } else if service == self.names.inference_candidates() {
+            builder.publish_subscribe::<GraspCandidates>().open().ok().map(counts)
         } else {
             let arm = ArmId::ALL.into_iter().find(|a| {
                 [self.names.arm_state(*a), self.names.arm_command(*a), self.names.trajectory(*a), self.names.gripper_command(*a)]

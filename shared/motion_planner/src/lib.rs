@@ -14,6 +14,7 @@
 
 pub mod benchmark_scene;
 pub mod grasp_selection;
+pub mod grasp_task;
 pub mod holding_sequence;
 pub mod motion_check;
 pub mod motion_plan;
@@ -22,6 +23,7 @@ pub mod rrt_connect;
 pub mod shortcut;
 pub mod time_parameterization;
 
+pub use grasp_task::{GraspTask, TaskOutput, TaskState};
 pub use grasp_selection::{select_grasp, CandidateRejection, CandidateVerdict, GraspGoal, GraspSelection};
 pub use holding_sequence::{run_algorithm1, GraspAttempt, GraspFailure, HoldingAction, HoldingSequence, HoldingStep};
 pub use motion_check::MotionChecker;
