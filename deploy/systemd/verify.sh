@@ -4,12 +4,12 @@
 # paths point at this build, so it checks the real units, unmodified.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-bin_dir=${1:?usage: verify.sh <dir with cell, cell-camera, cell-inference, cell-torque-loop>}
+bin_dir=${1:?usage: verify.sh <dir with cell, cell-camera, cell-inference, cell-planner, cell-torque-loop>}
 command -v systemd-analyze >/dev/null || { echo "systemd-analyze not found (Debian package systemd)"; exit 1; }
 root=$(mktemp -d)
 trap 'rm -rf "$root"' EXIT
 mkdir -p "$root/usr/local/bin" "$root/etc/systemd/system" "$root/etc/cell" "$root/usr/lib/systemd"
-for b in cell cell-camera cell-inference cell-torque-loop; do cp "$bin_dir/$b" "$root/usr/local/bin/$b"; done
+for b in cell cell-camera cell-inference cell-planner cell-torque-loop; do cp "$bin_dir/$b" "$root/usr/local/bin/$b"; done
 # The system's own units (sysinit.target, ...) that every unit depends on.
 cp -r /usr/lib/systemd/system "$root/usr/lib/systemd/"
 cp "$here"/*.service "$here"/cell.target "$root/etc/systemd/system/"

@@ -108,14 +108,15 @@ impl TestPlanner {
     }
 }
 
-/// rt_config/cell.toml with camera and inference disabled, written into `dir`:
-/// arm tests then share the machine only with the arms.
+/// rt_config/cell.toml with camera, inference and planner disabled, written into
+/// `dir`: arm tests then share the machine only with the arms.
 pub fn arms_only_config(dir: &Path) -> PathBuf {
     let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rt_config/cell.toml");
     let text = std::fs::read_to_string(&shipped).expect("rt_config/cell.toml");
     let text = text
         .replacen("binary = \"cell-camera\"\nargs = []\nenabled = true", "binary = \"cell-camera\"\nargs = []\nenabled = false", 1)
         .replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n")
+        .replace("name = \"planner\"\n", "name = \"planner\"\nenabled = false\n")
         // libfranka's 20 lost commands in a row is a ~20 ms stall of the loop; this
         // shared non-RT VM stalls up to 40 ms now and then (SPEC §6). The reflex
         // itself is tested on the simulated arm (fr3_hardware), not here.

@@ -792,4 +792,5 @@ fn planner(c: &mut Checker, cfg: &CellConfig) {
     c.range_i("planner.seed", p.seed, 0, i64::MAX as i128, "seed");
     c.range_f_above("planner.limit_fraction", p.limit_fraction, 0.0, 1.0, "fraction of the FR3 limits");
     c.range_i("planner.sample_period_ms", p.sample_period_ms, 1, 100, "milliseconds");
+    c.range_f_above("planner.holding_limit_fraction", p.holding_limit_fraction, 0.0, 1.0, "fraction of the FR3 limits");
 }

@@ -4,22 +4,18 @@
 use std::path::{Path, PathBuf};
 
 use cell_config::{
-    load_embedded_default, load_file, parse_str, ConfigError, ConfigErrors, ErrorKind,
+    load_embedded_default, load_file, parse_str, ErrorKind,
     EMBEDDED_DEFAULT,
 };
 
 mod common;
-use common::{edited, errors_of, line_of, only_error, FILE};
+use common::{edited, error_for, errors_of, line_of, only_error, FILE};
 
 fn shipped_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../rt_config/cell.toml")
 }
 
 
-fn error_for<'a>(errs: &'a ConfigErrors, key: &str) -> &'a ConfigError {
-    errs.find_key(key)
-        .unwrap_or_else(|| panic!("no error for `{key}` in:\n{errs}"))
-}
 
 // ---------------------------------------------------------------- the defaults
 
@@ -38,6 +34,7 @@ fn shipped_file_loads_and_validates() {
         [
             "camera",
             "inference",
+            "planner",
             "torque_loop_left",
             "torque_loop_right"
         ]
@@ -322,10 +319,12 @@ fn unknown_service() {
     let e = error_for(&errs, "process[0].publishes[0]");
     assert_eq!(e.line, Some(line_of(&text, "camera/frames")));
     assert!(e.message.contains("unknown service"), "{}", e.message);
-    // ... which also leaves inference without a frame publisher.
+    // ... which also leaves inference and the planner without a frame publisher.
     let e = error_for(&errs, "process[1].subscribes[0]");
     assert!(e.message.contains("no enabled process publishes it"));
-    assert_eq!(errs.len(), 2, "{errs}");
+    let e = error_for(&errs, "process[2].subscribes[3]");
+    assert!(e.message.contains("process `planner` subscribes to `camera/frame`"), "{}", e.message);
+    assert_eq!(errs.len(), 3, "{errs}");
 }
 
 #[test]
@@ -334,8 +333,8 @@ fn subscriber_without_publisher() {
         "publishes = [\"camera/frame\", \"health\"]",
         "publishes = [\"health\"]",
     );
-    let e = only_error(&text);
-    assert_eq!(e.key, "process[1].subscribes[0]");
+    let errs = errors_of(&text);
+    let e = error_for(&errs, "process[1].subscribes[0]");
     assert_eq!(
         e.line,
         Some(line_of(&text, "subscribes = [\"camera/frame\"]"))
@@ -346,18 +345,22 @@ fn subscriber_without_publisher() {
         "{}",
         e.message
     );
+    // The planner's cloth comes from the frames too.
+    assert!(error_for(&errs, "process[2].subscribes[3]").message.contains("process `planner`"));
+    assert_eq!(errs.len(), 2, "{errs}");
 
     // Disabling the camera has the same effect.
     let text = edited("enabled = true", "enabled = false");
-    let e = only_error(&text);
-    assert_eq!(e.key, "process[1].subscribes[0]");
+    let errs = errors_of(&text);
+    assert_eq!(errs.len(), 2, "{errs}");
+    error_for(&errs, "process[1].subscribes[0]");
 }
 
 #[test]
 fn no_enabled_process() {
     let text =
         edited("enabled = true\n", "").replace("\nbinary = ", "\nenabled = false\nbinary = ");
-    assert_eq!(text.matches("enabled = false").count(), 4);
+    assert_eq!(text.matches("enabled = false").count(), 5);
     let e = only_error(&text);
     assert_eq!(e.key, "process");
     assert_eq!(e.line, Some(line_of(&text, "[[process]]\n# Publishes")));

@@ -11,7 +11,7 @@ use cell_config::{
 };
 
 mod common;
-use common::{edited, errors_of, line_of, only_error, FILE};
+use common::{edited, errors_of, line_of, only_error, FILE, error_for};
 
 fn loads(text: &str) -> cell_config::CellConfig {
     parse_str(text, FILE, Path::new("/cell/rt_config"))
@@ -600,6 +600,7 @@ fn supervisor_and_external_inputs_are_the_documented_services() {
     assert_eq!(
         EXTERNAL_INPUT_SERVICES,
         [
+            "inference/candidates",
             "planner/trajectory/left",
             "planner/trajectory/right",
             "arm/left/gripper",
@@ -609,9 +610,10 @@ fn supervisor_and_external_inputs_are_the_documented_services() {
     for s in SUPERVISOR_SERVICES.iter().chain(EXTERNAL_INPUT_SERVICES) {
         assert!(cell_config::is_known_service(s), "{s}");
     }
-    // The shipped graph relies on them: no process publishes any of them.
+    // The shipped graph relies on them: no process publishes the supervisor's own
+    // services, nor (until inference does) the candidates the planner reads.
     let c = load_embedded_default().unwrap().config;
-    for s in SUPERVISOR_SERVICES.iter().chain(EXTERNAL_INPUT_SERVICES) {
+    for s in ["supervisor/status", "supervisor/control", "inference/candidates"] {
         assert!(!c.processes.iter().any(|p| p.publishes_service(s)), "{s}");
     }
 }
@@ -627,7 +629,7 @@ subscribes = [\"planner/trajectory/left\", \"planner/trajectory/right\", \"arm/l
 "
     );
     let c = loads(&text);
-    assert_eq!(c.processes.len(), 5);
+    assert_eq!(c.processes.len(), 6);
 }
 
 #[test]
@@ -638,20 +640,20 @@ fn unknown_or_unpublished_subscriptions_still_fail() {
         "subscribes = [\"planner/trajectory/middle\",",
     );
     let e = only_error(&text);
-    assert_eq!(e.key, "process[2].subscribes[0]");
+    assert_eq!(e.key, "process[3].subscribes[0]");
     assert_eq!(e.line, Some(line_of(&text, "planner/trajectory/middle")));
     assert!(e.message.contains("unknown service"), "{}", e.message);
 
     // A known service that is neither exempt nor published.
     let text = edited(
         "\"arm/left/gripper\", \"arm/right/state\"]",
-        "\"arm/left/gripper\", \"inference/candidates\"]",
+        "\"arm/left/gripper\", \"inference/fields\"]",
     );
     let e = only_error(&text);
-    assert_eq!(e.key, "process[2].subscribes[3]");
+    assert_eq!(e.key, "process[3].subscribes[3]");
     assert!(
         e.message.contains(
-            "process `torque_loop_left` subscribes to `inference/candidates` but no enabled process publishes it"
+            "process `torque_loop_left` subscribes to `inference/fields` but no enabled process publishes it"
         ),
         "{}",
         e.message
@@ -662,9 +664,11 @@ fn unknown_or_unpublished_subscriptions_still_fail() {
         "name = \"torque_loop_right\"",
         "name = \"torque_loop_right\"\nenabled = false",
     );
-    let e = only_error(&text);
-    assert_eq!(e.key, "process[2].subscribes[3]");
-    assert!(e.message.contains("`arm/right/state`"), "{}", e.message);
+    let errs = errors_of(&text);
+    // The planner reads the right arm's state as well.
+    assert_eq!(errs.len(), 2, "{errs}");
+    assert!(error_for(&errs, "process[3].subscribes[3]").message.contains("`arm/right/state`"));
+    assert!(error_for(&errs, "process[2].subscribes[2]").message.contains("process `planner`"));
 }
 
 #[test]
@@ -673,10 +677,10 @@ fn health_publishers_must_fit_the_qos() {
     let e = only_error(&text);
     assert_eq!(e.key, "qos.health.max_publishers");
     assert!(
-        e.message.contains("4 enabled processes publish `health` (camera, inference, torque_loop_left, torque_loop_right); expected >= 4"),
+        e.message.contains("5 enabled processes publish `health` (camera, inference, planner, torque_loop_left, torque_loop_right); expected >= 5"),
         "{}",
         e.message
     );
-    let text = edited("max_publishers = 16", "max_publishers = 4");
+    let text = edited("max_publishers = 16", "max_publishers = 5");
     loads(&text);
 }

@@ -191,3 +191,40 @@ fn the_hand_may_touch_the_cloth_only_when_allowed() {
     world.set_cloth(ClothObstacle::from_spheres(vec![[e.x as f32, e.y as f32, e.z as f32]], 0.02));
     assert_eq!(world.check(ArmId::Right, &q, ClothContact::HandAllowed).unwrap_err().with, Obstacle::Cloth);
 }
+
+#[test]
+fn a_decimated_snapshot_of_a_frame_gives_the_same_cloth_as_the_full_image() {
+    use cell_contract::{FrameHeader, FrameLayout, FrameView, MessageHeader};
+    let cfg = config();
+    let (w, h) = (cfg.camera.width, cfg.camera.height);
+    let layout = FrameLayout::new(w, h);
+    let mut header = FrameHeader::for_layout(layout, MessageHeader::new(9, 0));
+    let i = &cfg.camera.intrinsics;
+    header.intrinsics = CameraIntrinsics { fx: i.fx, fy: i.fy, cx: i.cx, cy: i.cy };
+    // 64-byte aligned payload: RGB zeros, depth a slanted plane.
+    let mut storage = vec![0u64; layout.payload_len().div_ceil(8)];
+    let payload: &mut [u8] = &mut bytemuck::cast_slice_mut(&mut storage)[..layout.payload_len()];
+    let (_, depth) = cell_contract::frame::split_payload_mut(&layout, payload);
+    for (k, d) in depth.iter_mut().enumerate() {
+        *d = 1.1 + 0.3 * (k % w as usize) as f32 / w as f32;
+    }
+    let full: Vec<f32> = depth.to_vec();
+    let view = FrameView::new(&header, payload).unwrap();
+    let world_from_camera = cfg.camera.pose_in_world.to_isometry();
+    let snapshot = collision_world::DepthSnapshot::from_frame(&view, world_from_camera, 4);
+    assert_eq!(snapshot.frame_sequence, 9);
+    let mut strided = cfg.world.cloth.clone();
+    strided.pixel_stride = 4;
+    let mut every = cfg.world.cloth.clone();
+    every.pixel_stride = 1;
+    let intrinsics = header.intrinsics;
+    let from_full = cloth_from_depth(&DepthImage { depth_m: &full, width: w as usize, height: h as usize, intrinsics, world_from_camera }, &strided, &[]);
+    let from_snapshot = cloth_from_depth(&snapshot.image(), &every, &[]);
+    assert!(from_full.len() > 50);
+    assert_eq!(from_full.len(), from_snapshot.len());
+    for (a, b) in from_full.centres.iter().zip(&from_snapshot.centres) {
+        for k in 0..3 {
+            assert!((a[k] - b[k]).abs() < 1e-5, "{a:?} vs {b:?}");
+        }
+    }
+}

@@ -199,14 +199,10 @@ pub fn select_grasp(world: &CollisionWorld, settings: &PlannerSettings, candidat
         }
         match outcome {
             Ok((goal, plan)) => {
-                tracing::info!(index, confidence = c.confidence, duration_s = plan.duration_s, "candidate chosen");
                 verdicts.push(CandidateVerdict { index, confidence: c.confidence, outcome: Ok(()) });
                 return GraspSelection { chosen: Some((index, goal, plan)), verdicts, in_reach };
             }
-            Err(reason) => {
-                tracing::info!(index, confidence = c.confidence, %reason, "candidate dropped");
-                verdicts.push(CandidateVerdict { index, confidence: c.confidence, outcome: Err(reason) });
-            }
+            Err(reason) => verdicts.push(CandidateVerdict { index, confidence: c.confidence, outcome: Err(reason) }),
         }
     }
     GraspSelection { chosen: None, verdicts, in_reach }

@@ -38,9 +38,6 @@ pub enum TaskState {
 
 pub struct GraspTask {
     settings: PlannerSettings,
-    /// Fraction of the FR3 limits for the holding arm's moves: slow, the cloth hangs
-    /// from it.
-    holding_limit_fraction: f64,
     sequence: HoldingSequence,
     state: TaskState,
     next_id: u64,
@@ -48,10 +45,9 @@ pub struct GraspTask {
 
 impl GraspTask {
     /// `first_trajectory_id`: ids count up from here (distinct per process start).
-    pub fn new(settings: PlannerSettings, holding: &HoldingConfig, holding_limit_fraction: f64, first_trajectory_id: u64) -> Self {
+    pub fn new(settings: PlannerSettings, holding: &HoldingConfig, first_trajectory_id: u64) -> Self {
         Self {
             settings,
-            holding_limit_fraction,
             sequence: HoldingSequence::new(holding),
             state: TaskState::AwaitingCandidates { step: HoldingStep::Default, after_frame: None },
             next_id: first_trajectory_id,
@@ -121,7 +117,8 @@ impl GraspTask {
                 // The cloth hangs from the holding arm and moves with it.
                 let mut w = world.clone();
                 w.set_cloth(ClothObstacle::empty());
-                let settings = PlannerSettings { limit_fraction: self.holding_limit_fraction, ..self.settings.clone() };
+                // Slowly: the cloth hangs from it.
+                let settings = PlannerSettings { limit_fraction: self.settings.holding_limit_fraction, ..self.settings.clone() };
                 let q_left = *world.arm_configuration(ArmId::Left);
                 match plan_motion(&w, ArmId::Left, &q_left, &q, &settings) {
                     Ok(plan) => {

@@ -122,6 +122,12 @@ pub fn run_algorithm1(
         let (step, _) = sequence.current();
         let candidates = detect(step, &world);
         let selection = select_grasp(&world, settings, &candidates, q_right);
+        for v in &selection.verdicts {
+            match &v.outcome {
+                Ok(()) => tracing::info!(holding = step.name(), index = v.index, confidence = v.confidence, "candidate chosen"),
+                Err(reason) => tracing::info!(holding = step.name(), index = v.index, confidence = v.confidence, %reason, "candidate dropped"),
+            }
+        }
         tracing::info!(holding = step.name(), candidates = candidates.len(), in_reach = selection.in_reach, chosen = ?selection.chosen.as_ref().map(|c| c.0), "grasp selection");
         let action = sequence.after_selection(&selection);
         let chosen = selection.chosen.as_ref().map(|(i, _, plan)| (*i, plan.clone()));

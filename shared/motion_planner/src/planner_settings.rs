@@ -17,6 +17,8 @@ pub struct PlannerSettings {
     pub shortcut_attempts: u32,
     pub seed: u64,
     pub limit_fraction: f64,
+    /// Fraction of the limits for the holding arm's moves.
+    pub holding_limit_fraction: f64,
     pub sample_period_s: f64,
     /// Approach poses closer than this to the grasp may have the hand in the cloth.
     pub hand_in_cloth_m: f64,
@@ -37,6 +39,7 @@ impl PlannerSettings {
             shortcut_attempts: p.shortcut_attempts,
             seed: p.seed,
             limit_fraction: p.limit_fraction,
+            holding_limit_fraction: p.holding_limit_fraction,
             sample_period_s: p.sample_period_ms as f64 / 1000.0,
             hand_in_cloth_m: p.hand_in_cloth_m,
         }

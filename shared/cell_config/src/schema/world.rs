@@ -82,4 +82,7 @@ pub struct PlannerConfig {
     pub limit_fraction: f64,
     /// Sampling period of the published trajectory, milliseconds.
     pub sample_period_ms: u64,
+    /// Fraction of the FR3 limits for the holding arm's moves between q_default,
+    /// q_near and q_far, (0, 1]: slow, the cloth hangs from it.
+    pub holding_limit_fraction: f64,
 }

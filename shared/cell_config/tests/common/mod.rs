@@ -41,3 +41,9 @@ pub fn only_error(text: &str) -> ConfigError {
     errs.errors[0].clone()
 }
 
+
+/// The error for `key` among `errs` (the test fails naming all of them otherwise).
+#[allow(dead_code)]
+pub fn error_for<'a>(errs: &'a cell_config::ConfigErrors, key: &str) -> &'a cell_config::ConfigError {
+    errs.find_key(key).unwrap_or_else(|| panic!("no error for `{key}` in:\n{errs}"))
+}

@@ -1,0 +1,159 @@
+//! `cell-planner`: Algorithm 1 (SPEC §1) as a process. Wiring only: ports, the
+//! world as measured (both arms, the cloth from the newest depth image), the
+//! [`motion_planner::GraspTask`] state machine, planner keepalives for the arm
+//! that moves, heartbeats. One grasp attempt per start: the trial sequencer
+//! decides when the next one begins.
+
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use cell_contract::{clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, HealthEvent, JointTrajectory, MessageHeader};
+use cell_ipc::{drain_frames, ArmCommandPublisher, CellNode, HealthCounters, HealthReporter, TrajectoryPublisher};
+use cell_process::{systemd, ProcessArgs};
+use clap::Parser;
+use collision_world::{cloth_from_depth, CollisionWorld, DepthSnapshot};
+use iceoryx2_bb_posix::signal::SignalHandler;
+use motion_planner::grasp_selection::transform_to_isometry;
+use motion_planner::{GraspTask, PlannerSettings, TaskOutput};
+
+/// Period of the planner's loop: arm states, candidates, keepalives (well inside
+/// the torque loop's command timeout).
+const TICK: Duration = Duration::from_millis(10);
+
+#[derive(Parser)]
+#[command(about = "Turns grasp candidates into the grasping arm's motion (Algorithm 1)")]
+struct Args {
+    #[command(flatten)]
+    process: ProcessArgs,
+}
+
+fn main() -> ExitCode {
+    cell_process::run_main("planner", || run(Args::parse()).map_err(|e| format!("{e:#}")))
+}
+
+struct ArmPorts {
+    trajectory: TrajectoryPublisher,
+    command: ArmCommandPublisher,
+}
+
+fn run(args: Args) -> anyhow::Result<()> {
+    let (loaded, cell) = args.process.load().map_err(anyhow::Error::msg)?;
+    let config = &loaded.config;
+    let node = CellNode::create(&cell, "planner")?;
+    let mut health = HealthReporter::new(node.health_publisher(&cell_process::health_qos(config))?, "planner");
+    let mut counters = HealthCounters::default();
+    health.event(HealthEvent::Started, &counters, "")?;
+
+    let with_cloth = config.process("planner").is_some_and(|p| p.subscribes.iter().any(|s| s == "camera/frame"));
+    let frames = if with_cloth { Some(node.frame_subscriber(&cell_process::frame_qos(config))?) } else { None };
+    let candidates = node.candidates_subscriber()?;
+    let states = [node.arm_state_subscriber(ArmId::Left)?, node.arm_state_subscriber(ArmId::Right)?];
+    let ports = [
+        ArmPorts { trajectory: node.trajectory_publisher(ArmId::Left)?, command: node.arm_command_publisher(ArmId::Left)? },
+        ArmPorts { trajectory: node.trajectory_publisher(ArmId::Right)?, command: node.arm_command_publisher(ArmId::Right)? },
+    ];
+    let base_world = CollisionWorld::from_config(config);
+    let cloth_config = config.world.cloth.clone();
+    let mut task = GraspTask::new(PlannerSettings::from_config(config), &config.holding, clock::monotonic_ns());
+    let mut trajectory = JointTrajectory::new_boxed();
+    let mut latest: [Option<ArmState>; 2] = [None, None];
+    let mut depth: Option<DepthSnapshot> = None;
+    let mut sequence = 0u64;
+    let mut next_heartbeat = Instant::now();
+    systemd::ready();
+    tracing::info!(cell, with_cloth, "planner waiting for grasp candidates");
+
+    while !SignalHandler::termination_requested() {
+        for (slot, sub) in latest.iter_mut().zip(&states) {
+            while let Some(sample) = sub.receive().context("receiving arm state")? {
+                *slot = Some(*sample.payload());
+            }
+        }
+        if let Some(frames) = &frames {
+            let drained = drain_frames(
+                frames,
+                |frame| {
+                    let world_from_camera = transform_to_isometry(&frame.header.world_from_camera.column_major);
+                    depth = Some(DepthSnapshot::from_frame(frame, world_from_camera, cloth_config.pixel_stride as usize));
+                },
+                |reason| tracing::warn!(%reason, "frame rejected"),
+            );
+            if let Err(e) = drained {
+                tracing::warn!("{e}");
+            }
+        }
+        let mut outputs = Vec::new();
+        while let Some(sample) = candidates.receive().context("receiving candidates")? {
+            let list = sample.payload();
+            counters.received += 1;
+            counters.last_sequence = list.frame_sequence;
+            if let Err(e) = list.validate() {
+                counters.rejected += 1;
+                tracing::warn!("candidates rejected: {e}");
+                continue;
+            }
+            let (Some(left), Some(right)) = (latest[0], latest[1]) else {
+                tracing::warn!("candidates before both arm states: skipped");
+                continue;
+            };
+            let mut world = base_world.clone();
+            world.set_arm_configuration(ArmId::Left, &left.q);
+            world.set_arm_configuration(ArmId::Right, &right.q);
+            if let Some(d) = &depth {
+                let cloth = cloth_from_depth(&d.image(), &cloth_config, &[world.posed_arm(ArmId::Left), world.posed_arm(ArmId::Right)]);
+                world.set_cloth(cloth);
+            }
+            outputs.extend(task.on_candidates(&world, list));
+        }
+        if let (Some(left), Some(right)) = (&latest[0], &latest[1]) {
+            outputs.extend(task.on_arm_states(left, right, depth.as_ref().map(|d| d.frame_sequence)));
+        }
+        for output in outputs {
+            match output {
+                TaskOutput::Trajectory { arm, id, points } => {
+                    let p = &ports[arm_index(arm)];
+                    keepalive(&p.command, &mut sequence)?;
+                    sequence += 1;
+                    trajectory.header = MessageHeader::now(sequence);
+                    trajectory.trajectory_id = id;
+                    trajectory.count = points.len() as u32;
+                    trajectory.points[..points.len()].copy_from_slice(&points);
+                    cell_ipc::send_trajectory(&p.trajectory, &trajectory)?;
+                    tracing::info!(arm = arm.name(), id, points = points.len(), "trajectory published");
+                }
+                TaskOutput::Report { warning: false, message } => tracing::info!("{message}"),
+                TaskOutput::Report { warning: true, message } => {
+                    tracing::warn!("{message}");
+                    health.event(HealthEvent::Warning, &counters, &message)?;
+                }
+            }
+        }
+        if let Some(arm) = task.moving_arm() {
+            keepalive(&ports[arm_index(arm)].command, &mut sequence)?;
+        }
+        if Instant::now() >= next_heartbeat {
+            cell_process::heartbeat(&mut health, &counters);
+            next_heartbeat += config.supervisor.heartbeat_period();
+        }
+        std::thread::sleep(TICK);
+    }
+    systemd::stopping();
+    tracing::info!(state = ?task.state(), "planner stopping");
+    Ok(())
+}
+
+fn arm_index(arm: ArmId) -> usize {
+    match arm {
+        ArmId::Left => 0,
+        ArmId::Right => 1,
+    }
+}
+
+fn keepalive(publisher: &ArmCommandPublisher, sequence: &mut u64) -> anyhow::Result<()> {
+    *sequence += 1;
+    publisher
+        .send_copy(ArmCommand::new(MessageHeader::now(*sequence), ArmCommandKind::Keepalive, CommandSource::Planner))
+        .map_err(|e| anyhow::anyhow!("sending a planner keepalive: {e:?}"))?;
+    Ok(())
+}

@@ -1,0 +1,104 @@
+//! The planner process in a running cell: candidates published on
+//! inference/candidates (as the inference process will), the planner runs
+//! Algorithm 1, the simulated arms move. Camera and inference are off, so the
+//! planner plans without the cloth.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use cell_contract::{ArmId, ArmMode, GraspCandidates, MessageHeader};
+use cell_system_tests::{arms_only_config, unique_cell, ArmWatch, RunningCell};
+use motion_planner::benchmark_scene::{candidate, sheet_grasp, standard_grasps};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+/// Arms and planner only; the planner without camera/frame.
+fn planner_config(dir: &Path) -> PathBuf {
+    let path = arms_only_config(dir);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text = text.replacen("name = \"planner\"\nenabled = false\n", "name = \"planner\"\n", 1);
+    let text = text.replacen(
+        "subscribes = [\"inference/candidates\", \"arm/left/state\", \"arm/right/state\", \"camera/frame\"]",
+        "subscribes = [\"inference/candidates\", \"arm/left/state\", \"arm/right/state\"]",
+        1,
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Publishes `poses` as a fresh candidate list every 200 ms until `done`.
+fn publish_until(cell: &str, poses: &[Isometry3<f64>], limit: Duration, mut done: impl FnMut() -> bool) {
+    let node = cell_ipc::CellNode::create(cell, &format!("test-inference-{}", std::process::id())).unwrap();
+    let publisher = node.candidates_publisher().unwrap();
+    let start = Instant::now();
+    let mut frame = 1;
+    while !done() {
+        let mut list = GraspCandidates::new(MessageHeader::now(frame), frame);
+        for (i, p) in poses.iter().enumerate() {
+            list.push(candidate(p, 0.9 - 0.1 * i as f64));
+        }
+        publisher.send_copy(list).unwrap();
+        frame += 1;
+        assert!(start.elapsed() < limit, "not done within {limit:?}");
+        std::thread::sleep(Duration::from_millis(200));
+    }
+}
+
+/// One cell at a time: two cells' four 1 kHz loops would share the two cores.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn start_cell(tag: &str) -> (RunningCell, cell_config::CellConfig, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let config = planner_config(dir.path());
+    let cfg = cell_config::load_file(&config).unwrap().config;
+    let mut cell = RunningCell::start(&unique_cell(tag), &["--config", &config.display().to_string()]);
+    cell.wait_all_running(Duration::from_secs(20));
+    (cell, cfg, dir)
+}
+
+#[test]
+fn the_planner_executes_the_best_feasible_candidate() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (cell, cfg, _dir) = start_cell("planner-grasp");
+    let right = ArmWatch::start(&cell.name, ArmId::Right);
+    let out_of_reach = Isometry3::from_parts(Translation3::new(0.0, 0.9, 0.3), UnitQuaternion::identity());
+    let grasp = standard_grasps()[7];
+    publish_until(&cell.name, &[out_of_reach, grasp], Duration::from_secs(40), || {
+        right.latest().is_some_and(|s| s.completed_trajectory_id != 0 && s.mode == ArmMode::Holding as u32)
+    });
+    let end = right.latest().unwrap();
+    assert_eq!(end.fault_flags, 0);
+    // The TCP is at the grasp, moved grasp_depth_m along the grasp z-axis.
+    let tcp = cfg.arms.right.base.to_isometry() * motion_planner::grasp_selection::transform_to_isometry(&end.base_from_tcp.column_major);
+    let target = grasp.translation.vector + grasp.rotation * Vector3::new(0.0, 0.0, cfg.planner.grasp_depth_m);
+    let miss = (tcp.translation.vector - target).norm();
+    assert!(miss < 0.005, "TCP {miss:.4} m from the grasp");
+}
+
+#[test]
+fn with_nothing_feasible_the_holding_arm_tries_q_near_and_q_far_then_the_planner_reports_failure() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (mut cell, cfg, _dir) = start_cell("planner-retry");
+    let left = ArmWatch::start(&cell.name, ArmId::Left);
+    let right = ArmWatch::start(&cell.name, ArmId::Right);
+    let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
+    let name = cell.name.clone();
+    let failure = |s: &cell_contract::SupervisorStatus| {
+        s.as_slice().iter().find(|p| p.name.as_str() == "planner" && p.detail.as_str().contains("grasp failed")).map(|p| p.detail.as_str().to_owned())
+    };
+    let mut reported = None;
+    publish_until(&name, &[in_table], Duration::from_secs(60), || {
+        reported = reported.take().or_else(|| cell.status().and_then(|s| failure(&s)));
+        reported.is_some()
+    });
+    let reported = reported.unwrap();
+    assert!(reported.contains("no feasible candidate at q_default, q_near or q_far"), "{reported}");
+    // The holding arm visited q_near, then stopped at q_far.
+    let states = left.snapshot();
+    let near = |q: &[f64; 7], target: &[f64; 7]| (0..7).all(|j| (q[j] - target[j]).abs() < 5e-3);
+    let at_near = states.iter().position(|s| near(&s.q, &cfg.holding.q_near)).expect("the holding arm never reached q_near");
+    assert!(states[at_near..].iter().any(|s| near(&s.q, &cfg.holding.q_far)), "the holding arm never reached q_far after q_near");
+    let end = left.latest().unwrap();
+    assert!(near(&end.q, &cfg.holding.q_far) && end.fault_flags == 0);
+    // The grasping arm never moved.
+    assert!(right.snapshot().iter().all(|s| s.trajectory_id == 0));
+}
