@@ -7,7 +7,6 @@ use std::time::{Duration, Instant};
 
 use cell_contract::{commander_flags, ArmCommandKind, ArmId, ArmMode, CommandSource};
 use cell_system_tests::{arms_only_config, unique_cell, ArmWatch, RunningCell, TestPlanner};
-use collision_world::ClothContact;
 use motion_planner::benchmark_scene::{scene_world, standard_grasps};
 use motion_planner::grasp_selection::{evaluate_candidate, plan_grasp, planning_world};
 use motion_planner::PlannerSettings;
@@ -58,16 +57,13 @@ fn a_planned_grasp_runs_on_the_simulated_arm_and_stays_clear() {
     let states = right.snapshot();
     let moving: Vec<_> = states.iter().filter(|s| s.trajectory_id == 42 && s.mode == ArmMode::Tracking as u32).collect();
     assert!(moving.len() as f64 > plan.duration_s * 900.0, "{} states while tracking", moving.len());
-    // The hand may touch the cloth from the waypoint where the hand-in-cloth legs begin.
-    let hand_legs = settings.approach_offsets_m.iter().filter(|o| **o < settings.hand_in_cloth_m).count() + 1;
-    let first_hand_waypoint = plan.waypoints[plan.waypoints.len() - 1 - hand_legs];
+    // The hand may touch the cloth only on the legs the plan allows it on.
     let distance = |a: &[f64; 7], b: &[f64; 7]| (0..7).map(|j| (a[j] - b[j]).abs()).fold(0.0, f64::max);
-    let hand_from_point = plan.points.iter().position(|p| distance(&p.q, &first_hand_waypoint) < 1e-9).unwrap();
     let mut worst_tracking: f64 = 0.0;
     for s in &moving {
         worst_tracking = worst_tracking.max(distance(&s.q, &s.q_desired));
         let nearest = (0..plan.points.len()).min_by(|a, b| distance(&plan.points[*a].q, &s.q_desired).total_cmp(&distance(&plan.points[*b].q, &s.q_desired))).unwrap();
-        let cloth = if nearest >= hand_from_point { ClothContact::HandAllowed } else { ClothContact::Forbidden };
+        let cloth = plan.edge_contacts[plan.point_edges[nearest]];
         if let Err(c) = world.check(ArmId::Right, &s.q, cloth) {
             panic!("measured configuration at tick {} collides: {c}", s.tick);
         }

@@ -163,18 +163,20 @@ pub fn evaluate_candidate(
 }
 
 /// The motion to a grasp goal: RRT-Connect to the farthest approach pose, then
-/// straight in through the others to the grasp.
+/// straight in: to the nearest approach pose the whole arm must keep clear of the
+/// cloth from, then to the grasp with the hand allowed in the cloth. The approach
+/// poses between were checked by [`evaluate_candidate`]; the motion does not stop
+/// at them.
 pub fn plan_grasp(world: &CollisionWorld, settings: &PlannerSettings, goal: &GraspGoal, q_actual: &Joints) -> Result<MotionPlan, PlanError> {
-    let contact = |offset: f64| if offset < settings.hand_in_cloth_m { ClothContact::HandAllowed } else { ClothContact::Forbidden };
-    let (first, rest) = match goal.approach.split_first() {
-        Some((first, rest)) => (first.1, rest),
-        None => (goal.q_grasp, &[][..]),
+    let Some(((_, first), rest)) = goal.approach.split_first() else {
+        return plan_through(world, ArmId::Right, q_actual, &goal.q_grasp, &[], settings);
     };
-    let mut legs: Vec<(Joints, ClothContact)> = rest.iter().map(|(o, q)| (*q, contact(*o))).collect();
-    if !goal.approach.is_empty() {
-        legs.push((goal.q_grasp, ClothContact::HandAllowed));
+    let mut legs: Vec<(Joints, ClothContact)> = Vec::new();
+    if let Some((_, q)) = rest.iter().rev().find(|(offset, _)| *offset >= settings.hand_in_cloth_m) {
+        legs.push((*q, ClothContact::Forbidden));
     }
-    plan_through(world, ArmId::Right, q_actual, &first, &legs, settings)
+    legs.push((goal.q_grasp, ClothContact::HandAllowed));
+    plan_through(world, ArmId::Right, q_actual, first, &legs, settings)
 }
 
 /// `world` with the planner's clearance margin added to the padding: the world the

@@ -20,6 +20,10 @@ pub struct MotionPlan {
     pub rrt_waypoints: usize,
     /// The trajectory, sampled every `sample_period_s`, starting at rest at the start.
     pub points: Vec<TrajectoryPoint>,
+    /// Per point, the waypoint edge it lies on.
+    pub point_edges: Vec<usize>,
+    /// Per waypoint edge, whether the hand may touch the cloth there.
+    pub edge_contacts: Vec<ClothContact>,
     pub duration_s: f64,
     /// Largest fraction of the FR3 limits used.
     pub usage: LimitUsage,
@@ -84,14 +88,18 @@ pub fn plan_through(
     let params = RrtParams { step_rad: settings.rrt_step_rad, max_samples: settings.rrt_max_samples };
     let raw = rrt_connect(from, to, &checker, &params, &mut rng).map_err(PlanError::NoPath)?;
     let mut waypoints = shortcut(&raw, &checker, settings.shortcut_attempts, &mut rng);
+    let mut edge_contacts = vec![ClothContact::Forbidden; waypoints.len() - 1];
     waypoints.extend(approach.iter().map(|(q, _)| *q));
-    let points = time_parameterize(&waypoints, settings.limit_fraction, settings.sample_period_s, &TrajectoryCheck::default())
+    edge_contacts.extend(approach.iter().map(|(_, c)| *c));
+    let (points, point_edges) = time_parameterize(&waypoints, settings.limit_fraction, settings.sample_period_s, &TrajectoryCheck::default())
         .map_err(PlanError::Timing)?;
     Ok(MotionPlan {
         rrt_waypoints: raw.len(),
         duration_s: points.last().map_or(0.0, |p| p.time_from_start_s),
         usage: limit_usage(&points),
         points,
+        point_edges,
+        edge_contacts,
         waypoints,
         collision_checks: checker.checks(),
     })

@@ -32,13 +32,14 @@ impl std::fmt::Display for TimingFailure {
     }
 }
 
-/// Sampled every `sample_dt_s`, starting at rest at `path[0]`.
+/// Sampled every `sample_dt_s`, starting at rest at `path[0]`; with the edge each
+/// point lies on.
 pub fn time_parameterize(
     path: &[Joints],
     limit_fraction: f64,
     sample_dt_s: f64,
     check: &TrajectoryCheck,
-) -> Result<Vec<TrajectoryPoint>, TimingFailure> {
+) -> Result<(Vec<TrajectoryPoint>, Vec<usize>), TimingFailure> {
     // Per edge, the fraction of the limits it runs at.
     let mut fractions = vec![limit_fraction; path.len().saturating_sub(1)];
     let mut last_rejection = None;
@@ -51,6 +52,7 @@ pub fn time_parameterize(
         }
         if points.is_empty() {
             points.push(TrajectoryPoint { q: path[0], ..Default::default() });
+            edge_of_point.push(0);
         }
         if points.len() > MAX_TRAJECTORY_POINTS {
             return Err(TimingFailure::TooLong { points: points.len() });
@@ -59,7 +61,7 @@ pub fn time_parameterize(
         // and then within the torque loop's own check.
         let within_fraction = TrajectoryCheck { limit_margin: (limit_fraction * (1.0 + 1e-9)).min(1.0), ..*check };
         match within_fraction.check(&points, &path[0], &[0.0; 7]).and_then(|()| check.check(&points, &path[0], &[0.0; 7])) {
-            Ok(()) => return Ok(points),
+            Ok(()) => return Ok((points, edge_of_point)),
             Err(rejection @ TrajectoryRejection::VelocityLimit { point, .. }) => {
                 let e = edge_of_point[point.min(edge_of_point.len() - 1)];
                 fractions[e] *= 0.7;

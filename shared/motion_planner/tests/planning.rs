@@ -15,17 +15,20 @@ fn config() -> CellConfig {
     cell_config::load_embedded_default().unwrap().config
 }
 
-/// Every configuration on every edge at most 1 mrad (any joint) apart.
-fn recheck_at_1_mrad(world: &CollisionWorld, plan: &MotionPlan, hand_allowed_from_edge: usize) {
-    for (e, w) in plan.waypoints.windows(2).enumerate() {
-        let cloth = if e >= hand_allowed_from_edge { ClothContact::HandAllowed } else { ClothContact::Forbidden };
-        let largest = (0..7).map(|j| (w[1][j] - w[0][j]).abs()).fold(0.0, f64::max);
+/// Every configuration of the planned motion at most 1 mrad (any joint) apart,
+/// between consecutive trajectory samples (rest to rest on straight edges, so the
+/// samples lie on the edges and the chords between them are the motion).
+fn recheck_at_1_mrad(world: &CollisionWorld, plan: &MotionPlan) {
+    for (k, w) in plan.points.windows(2).enumerate() {
+        let cloth = plan.edge_contacts[plan.point_edges[k + 1]];
+        let (a, b) = (w[0].q, w[1].q);
+        let largest = (0..7).map(|j| (b[j] - a[j]).abs()).fold(0.0, f64::max);
         let n = (largest / 1e-3).ceil().max(1.0) as usize;
-        for k in 0..=n {
-            let t = k as f64 / n as f64;
-            let q: Joints = std::array::from_fn(|j| w[0][j] + (w[1][j] - w[0][j]) * t);
+        for i in 0..=n {
+            let t = i as f64 / n as f64;
+            let q: Joints = std::array::from_fn(|j| a[j] + (b[j] - a[j]) * t);
             if let Err(c) = world.check(ArmId::Right, &q, cloth) {
-                panic!("edge {e} at t = {t:.4}: {c}");
+                panic!("sample {k} at t = {t:.4}: {c}");
             }
         }
     }
@@ -40,7 +43,6 @@ fn standard_grasps_plan_collision_free_and_pass_the_torque_loop_check() {
     let world = scene_world(&cfg);
     assert!(world.cloth().len() > 100, "the sheet is an obstacle: {}", world.cloth().len());
     let settings = PlannerSettings::from_config(&cfg);
-    let hand_legs = settings.approach_offsets_m.iter().filter(|o| **o < settings.hand_in_cloth_m).count() + 1;
     let mut planned = 0;
     for (i, grasp) in standard_grasps().iter().enumerate() {
         let Ok(goal) = evaluate_candidate(&world, &settings, grasp, &Q_BEHIND_SHEET) else { continue };
@@ -56,8 +58,10 @@ fn standard_grasps_plan_collision_free_and_pass_the_torque_loop_check() {
         assert!(plan.rrt_waypoints > 2, "grasp {i}");
         assert_eq!(plan.waypoints.first(), Some(&Q_BEHIND_SHEET));
         assert_eq!(plan.waypoints.last(), Some(&goal.q_grasp));
-        let edges = plan.waypoints.len() - 1;
-        recheck_at_1_mrad(&world, &plan, edges - hand_legs);
+        // Only the last leg, into the grasp, may touch the cloth.
+        assert_eq!(plan.edge_contacts.iter().filter(|c| **c == ClothContact::HandAllowed).count(), 1);
+        assert_eq!(plan.edge_contacts.last(), Some(&ClothContact::HandAllowed));
+        recheck_at_1_mrad(&world, &plan);
         TrajectoryCheck::default().check(&plan.points, &Q_BEHIND_SHEET, &[0.0; 7]).unwrap_or_else(|r| panic!("grasp {i}: {r}"));
         assert!(plan.usage.velocity <= settings.limit_fraction + 1e-6, "{:?}", plan.usage);
         // The last point is the grasp, reached exactly.
