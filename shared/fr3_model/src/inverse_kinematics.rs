@@ -19,6 +19,14 @@ const D5: f64 = 0.384;
 const D7E: f64 = 0.2104;
 const A4: f64 = 0.0825;
 const A7: f64 = 0.088;
+// Fixed lengths and angles of the shoulder-elbow-wrist triangle (checked against
+// their definitions in the tests): |(A4, D3)|, |(A4, D5)|, atan(D5/A4),
+// atan(D3/A4), atan(A4/D5).
+const L24: f64 = 0.3265918706887849;
+const L46: f64 = 0.39276233271534583;
+const THETA_H46: f64 = 1.3591695180292669;
+const THETA_342: f64 = 1.3154207119075148;
+const THETA_46H: f64 = 0.21162680876562978;
 
 /// Solutions in the order of the reference: B1C1, B1C2, B2C1, B2C2 (B: the two q6
 /// cases, C: the two shoulder cases). `None` where that branch has no valid solution.
@@ -31,11 +39,8 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
     if !(within(6, q7) && o_t_ee.iter().all(|v| v.is_finite())) {
         return out;
     }
-    let (ll24, ll46) = (A4 * A4 + D3 * D3, A4 * A4 + D5 * D5);
-    let (l24, l46) = (ll24.sqrt(), ll46.sqrt());
-    let theta_h46 = (D5 / A4).atan();
-    let theta_342 = (D3 / A4).atan();
-    let theta_46h = (A4 / D5).atan();
+    let (l24, l46) = (L24, L46);
+    let (theta_h46, theta_342, theta_46h) = (THETA_H46, THETA_342, THETA_46H);
 
     let r_ee: Matrix3<f64> = o_t_ee.fixed_view::<3, 3>(0, 0).into_owned();
     let z_ee: Vector3<f64> = o_t_ee.fixed_view::<3, 1>(0, 2).into_owned();
@@ -47,8 +52,7 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
     // q4 from the triangle shoulder (2) – elbow (4) – wrist (6).
     let p2 = Vector3::new(0.0, 0.0, D1);
     let v26 = p6 - p2;
-    let ll26 = v26.norm_squared();
-    let l26 = ll26.sqrt();
+    let l26 = v26.norm();
     if l24 + l46 < l26 || l24 + l26 < l46 || l26 + l46 < l24 {
         return out;
     }
@@ -90,46 +94,47 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
         if !q6_valid[b] {
             continue;
         }
-        let z5 = r6 * Vector3::new(q6[b].sin(), q6[b].cos(), 0.0);
+        let (s6, c6) = q6[b].sin_cos();
+        let z5 = r6 * Vector3::new(s6, c6, 0.0);
         let v2p = p6 - lp6 * z5 - p2;
         let l2p = v2p.norm();
         let singular = (v2p.z / l2p).abs() > 0.999;
-        let shoulders: [(f64, f64); 2] = if singular {
-            [(q_actual[0], 0.0), (q_actual[0], 0.0)]
+        // (q1, q2) with their cosines and sines, read off v2p rather than
+        // recomputed by trigonometry (most of this function's cost).
+        let shoulders: [(f64, f64, f64, f64, f64, f64); 2] = if singular {
+            let (s1, c1) = q_actual[0].sin_cos();
+            [(q_actual[0], 0.0, c1, s1, 1.0, 0.0); 2]
         } else {
+            let rho = v2p.x.hypot(v2p.y);
             let q1 = v2p.y.atan2(v2p.x);
             // atan2, not acos(z / l): acos loses half the digits near q2 = 0.
-            let q2 = v2p.x.hypot(v2p.y).atan2(v2p.z);
+            let q2 = rho.atan2(v2p.z);
+            let (c1, s1, c2, s2) = (v2p.x / rho, v2p.y / rho, v2p.z / l2p, rho / l2p);
             let q1_flipped = if q1 < 0.0 { q1 + std::f64::consts::PI } else { q1 - std::f64::consts::PI };
-            [(q1, q2), (q1_flipped, -q2)]
+            [(q1, q2, c1, s1, c2, s2), (q1_flipped, -q2, -c1, -s1, c2, -s2)]
         };
-        for (c, (q1, q2)) in shoulders.into_iter().enumerate() {
-            let mut q = [q1, q2, 0.0, q4, 0.0, q6[b], q7];
+        // The elbow frame and q5 do not depend on the shoulder case.
+        let z3 = v2p / l2p;
+        let y3 = (-v26.cross(&v2p)).normalize();
+        let x3 = y3.cross(&z3);
+        let vh4 = p2 + D3 * z3 + A4 * x3 - p6 + D5 * z5;
+        // v5_h4 = R56 · R6ᵀ · vh4, with R56 = Rot_x(pi/2) Rot_z(q6) written out.
+        let u = r6.transpose() * vh4;
+        let q5 = -(-u.z).atan2(c6 * u.x - s6 * u.y);
+        if !within(4, q5) {
+            continue;
+        }
+        for (c, (q1, q2, c1, s1, c2, s2)) in shoulders.into_iter().enumerate() {
             if !(within(0, q1) && within(1, q2)) {
                 continue;
             }
-            // q3 from the shoulder frame to the elbow.
-            let z3 = v2p / l2p;
-            let y3 = (-v26.cross(&v2p)).normalize();
-            let x3 = y3.cross(&z3);
-            let (c1, s1) = (q1.cos(), q1.sin());
-            let (c2, s2) = (q2.cos(), q2.sin());
-            let r1 = Matrix3::new(c1, -s1, 0.0, s1, c1, 0.0, 0.0, 0.0, 1.0);
-            let r12 = Matrix3::new(c2, -s2, 0.0, 0.0, 0.0, 1.0, -s2, -c2, 0.0);
-            let x2_3 = (r1 * r12).transpose() * x3;
-            q[2] = x2_3.z.atan2(x2_3.x);
-            if !within(2, q[2]) {
+            // q3: x3 in frame 2, (R1 R12)ᵀ x3 written out.
+            let w = Vector3::new(c1 * x3.x + s1 * x3.y, -s1 * x3.x + c1 * x3.y, x3.z);
+            let q3 = w.y.atan2(c2 * w.x - s2 * w.z);
+            if !within(2, q3) {
                 continue;
             }
-            // q5 from the wrist.
-            let vh4 = p2 + D3 * z3 + A4 * x3 - p6 + D5 * z5;
-            let (c6, s6) = (q6[b].cos(), q6[b].sin());
-            let r56 = Matrix3::new(c6, -s6, 0.0, 0.0, 0.0, -1.0, s6, c6, 0.0);
-            let v5_h4 = (r6 * r56.transpose()).transpose() * vh4;
-            q[4] = -v5_h4.y.atan2(v5_h4.x);
-            if !within(4, q[4]) {
-                continue;
-            }
+            let q = [q1, q2, q3, q4, q5, q6[b], q7];
             // At the shoulder singularity the reference's q1 = q_actual[0], q2 = 0 is
             // only approximate: keep it only if it really reaches the pose.
             if singular && (tcp_pose(&q).to_homogeneous() - o_t_ee).abs().max() > 1e-6 {
@@ -207,4 +212,26 @@ pub fn ik_sweep_closest(o_t_ee: &Matrix4<f64>, step_rad: f64, q_actual: &Joints,
         }
     });
     (best, found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn triangle_constants_match_their_definitions() {
+        assert!((L24 - (A4 * A4 + D3 * D3).sqrt()).abs() < 1e-16);
+        assert!((L46 - (A4 * A4 + D5 * D5).sqrt()).abs() < 1e-16);
+        assert!((THETA_H46 - (D5 / A4).atan()).abs() < 1e-15);
+        assert!((THETA_342 - (D3 / A4).atan()).abs() < 1e-15);
+        assert!((THETA_46H - (A4 / D5).atan()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn triangle_angle_is_the_law_of_cosines() {
+        for (a, b, c) in [(3.0, 4.0, 5.0), (1.0, 1.0, 1.0), (2.0, 3.0, 4.5), (1.0, 1.0, 1.999_999)] {
+            let cosine: f64 = (a * a + b * b - c * c) / (2.0 * a * b);
+            assert!((triangle_angle(a, b, c) - cosine.acos()).abs() < 1e-6, "{a} {b} {c}");
+        }
+    }
 }
