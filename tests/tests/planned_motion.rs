@@ -9,7 +9,6 @@ use cell_contract::{commander_flags, ArmCommandKind, ArmId, ArmMode, CommandSour
 use cell_system_tests::{arms_only_config, unique_cell, ArmWatch, RunningCell, TestPlanner};
 use motion_planner::benchmark_scene::{scene_world, standard_grasps};
 use motion_planner::grasp_selection::{evaluate_candidate, plan_grasp, planning_world};
-use motion_planner::PlannerSettings;
 
 #[test]
 fn a_planned_grasp_runs_on_the_simulated_arm_and_stays_clear() {
@@ -27,7 +26,7 @@ fn a_planned_grasp_runs_on_the_simulated_arm_and_stays_clear() {
     // The world as the planner sees it: the left arm where it is, the sheet hanging.
     let mut world = scene_world(&cfg);
     world.set_arm_configuration(ArmId::Left, &left_q);
-    let settings = PlannerSettings::from_config(&cfg);
+    let settings = cfg.planner.clone();
     let goal = evaluate_candidate(&planning_world(&world, &settings), &settings, &standard_grasps()[7], &start.q).expect("grasp 7 is feasible");
     let plan = plan_grasp(&world, &settings, &goal, &start.q).expect("plan");
     assert!(plan.waypoints.len() >= 3);

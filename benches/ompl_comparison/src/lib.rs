@@ -16,12 +16,12 @@ use motion_planner::benchmark_scene::{scene_world, standard_grasps, Q_BEHIND_SHE
 use motion_planner::grasp_selection::{evaluate_candidate, planning_world};
 use motion_planner::rrt_connect::{rrt_connect, RrtParams, SAMPLE_LIMIT_MARGIN_RAD};
 use motion_planner::shortcut::shortcut;
-use motion_planner::{MotionChecker, PlannerSettings};
+use motion_planner::{MotionChecker, PlannerConfig};
 use seeded_rng::SplitMix64;
 
 pub struct Scene {
     checker: MotionChecker,
-    settings: PlannerSettings,
+    settings: PlannerConfig,
     /// (start, goal) per standard grasp; goal = its farthest approach pose.
     problems: Vec<Option<([f64; 7], [f64; 7])>>,
 }
@@ -34,7 +34,7 @@ pub extern "C" fn scene_new() -> *mut Scene {
         Err(_) => return std::ptr::null_mut(),
     };
     let world = scene_world(&cfg);
-    let settings = PlannerSettings::from_config(&cfg);
+    let settings = cfg.planner.clone();
     let checked = planning_world(&world, &settings);
     let problems = standard_grasps()
         .iter()
@@ -103,7 +103,8 @@ pub unsafe extern "C" fn scene_problem_count(scene: *const Scene) -> u32 {
 /// Valid `scene`, `start` and `goal` point to 7 writable doubles each.
 #[no_mangle]
 pub unsafe extern "C" fn scene_problem(scene: *const Scene, index: u32, start: *mut f64, goal: *mut f64) -> i32 {
-    let Some(Some((s, g))) = (&(*scene).problems).get(index as usize) else { return 0 };
+    let scene = &*scene;
+    let Some(Some((s, g))) = scene.problems.get(index as usize) else { return 0 };
     for j in 0..7 {
         *start.add(j) = s[j];
         *goal.add(j) = g[j];

@@ -16,7 +16,7 @@ use collision_world::ClothContact;
 use fr3_model::limits::{Q_LOWER, Q_UPPER};
 use motion_planner::benchmark_scene::{scene_world, standard_grasps, Q_BEHIND_SHEET};
 use motion_planner::grasp_selection::{evaluate_candidate, planning_world};
-use motion_planner::{plan_motion, PlannerSettings};
+use motion_planner::plan_motion;
 use seeded_rng::SplitMix64;
 use serde_json::json;
 
@@ -27,7 +27,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 fn main() {
     let cfg = cell_config::load_embedded_default().expect("embedded config").config;
     let world = scene_world(&cfg);
-    let mut settings = PlannerSettings::from_config(&cfg);
+    let mut settings = cfg.planner.clone();
     let mut rng = SplitMix64::new(5);
     let configs: Vec<[f64; 7]> = (0..20_000).map(|_| rng.joints(&Q_LOWER, &Q_UPPER)).collect();
 
@@ -64,7 +64,7 @@ fn main() {
     let filter_ms = start.elapsed().as_secs_f64() * 1e3 / rounds as f64;
 
     // RRT-Connect to the farthest approach pose of each standard grasp.
-    let settings = PlannerSettings::from_config(&cfg);
+    let settings = cfg.planner.clone();
     let mut times = Vec::new();
     let mut checks = Vec::new();
     let mut failures = Vec::new();

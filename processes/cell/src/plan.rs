@@ -16,7 +16,7 @@ use collision_world::CollisionWorld;
 use fr3_model::Joints;
 use collision_world::ClothContact;
 use motion_planner::grasp_selection::{closest_free_ik, planning_world, transform_to_isometry};
-use motion_planner::{plan_motion, PlannerSettings};
+use motion_planner::plan_motion;
 use nalgebra::Isometry3;
 use serde_json::{json, Value};
 
@@ -54,7 +54,7 @@ pub fn run(cfg: &CellConfig, request: &PlanRequest) -> anyhow::Result<ExitCode> 
     let from = request.from.unwrap_or(*world.arm_configuration(arm));
     anyhow::ensure!(fr3_model::within_position_limits(&from), "--from {from:?}: outside the FR3 joint limits");
     world.set_arm_configuration(arm, &from);
-    let settings = PlannerSettings::from_config(cfg);
+    let settings = cfg.planner.clone();
     let base_from_tcp = goal_in_base(&request.to_pose, world.base(arm))?;
     let started = Instant::now();
     let checked = planning_world(&world, &settings);
@@ -78,7 +78,7 @@ pub fn run(cfg: &CellConfig, request: &PlanRequest) -> anyhow::Result<ExitCode> 
                 "rrt_waypoints": plan.rrt_waypoints,
                 "duration_s": plan.duration_s,
                 "points": plan.points.len(),
-                "sample_period_s": settings.sample_period_s,
+                "sample_period_s": settings.sample_period_s(),
                 "limit_usage": {
                     "velocity": plan.usage.velocity,
                     "acceleration": plan.usage.acceleration,

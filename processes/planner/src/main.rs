@@ -15,7 +15,7 @@ use clap::Parser;
 use collision_world::{cloth_from_depth, CollisionWorld, DepthSnapshot};
 use iceoryx2_bb_posix::signal::SignalHandler;
 use motion_planner::grasp_selection::transform_to_isometry;
-use motion_planner::{GraspTask, PlannerSettings, TaskOutput};
+use motion_planner::{GraspTask, TaskOutput};
 
 /// Period of the planner's loop: arm states, candidates, keepalives (well inside
 /// the torque loop's command timeout).
@@ -55,7 +55,7 @@ fn run(args: Args) -> anyhow::Result<()> {
     ];
     let base_world = CollisionWorld::from_config(config);
     let cloth_config = config.world.cloth.clone();
-    let mut task = GraspTask::new(PlannerSettings::from_config(config), &config.holding, clock::monotonic_ns());
+    let mut task = GraspTask::new(config.planner.clone(), &config.holding, clock::monotonic_ns());
     let mut trajectory = JointTrajectory::new_boxed();
     let mut latest: [Option<ArmState>; 2] = [None, None];
     let mut depth: Option<DepthSnapshot> = None;

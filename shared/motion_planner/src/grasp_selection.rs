@@ -13,7 +13,9 @@ use collision_world::{ClothContact, Collision, CollisionWorld};
 use fr3_model::{ik_sweep, Joints};
 use nalgebra::{Isometry3, Matrix4, Translation3, UnitQuaternion, Vector3};
 
-use crate::{plan_through, MotionPlan, PlanError, PlannerSettings};
+use cell_config::PlannerConfig;
+
+use crate::{plan_through, MotionPlan, PlanError};
 
 /// What Algorithm 1 moves the arm to for one candidate.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,7 +85,7 @@ fn along_z(offset: f64) -> Isometry3<f64> {
 
 /// Every IK solution of the q7 sweep for the hand at `base_from_tcp` or its
 /// symmetric twin, closest to `desired` first.
-fn ik_by_distance(base_from_tcp: &Isometry3<f64>, settings: &PlannerSettings, q_actual: &Joints, desired: &Joints) -> Vec<Joints> {
+fn ik_by_distance(base_from_tcp: &Isometry3<f64>, settings: &PlannerConfig, q_actual: &Joints, desired: &Joints) -> Vec<Joints> {
     let mut found: Vec<(f64, Joints)> = Vec::new();
     for twin in [0.0, std::f64::consts::PI] {
         let pose: Matrix4<f64> = (base_from_tcp * rotation_about_z(twin)).to_homogeneous();
@@ -103,7 +105,7 @@ pub fn closest_free_ik(
     world: &CollisionWorld,
     arm: ArmId,
     base_from_tcp: &Isometry3<f64>,
-    settings: &PlannerSettings,
+    settings: &PlannerConfig,
     q_actual: &Joints,
     desired: &Joints,
     cloth: ClothContact,
@@ -127,7 +129,7 @@ pub fn closest_free_ik(
 /// also passes the motion planner.
 pub fn evaluate_candidate(
     world: &CollisionWorld,
-    settings: &PlannerSettings,
+    settings: &PlannerConfig,
     world_from_grasp: &Isometry3<f64>,
     q_actual: &Joints,
 ) -> Result<GraspGoal, CandidateRejection> {
@@ -167,7 +169,7 @@ pub fn evaluate_candidate(
 /// cloth from, then to the grasp with the hand allowed in the cloth. The approach
 /// poses between were checked by [`evaluate_candidate`]; the motion does not stop
 /// at them.
-pub fn plan_grasp(world: &CollisionWorld, settings: &PlannerSettings, goal: &GraspGoal, q_actual: &Joints) -> Result<MotionPlan, PlanError> {
+pub fn plan_grasp(world: &CollisionWorld, settings: &PlannerConfig, goal: &GraspGoal, q_actual: &Joints) -> Result<MotionPlan, PlanError> {
     let Some(((_, first), rest)) = goal.approach.split_first() else {
         return plan_through(world, ArmId::Right, q_actual, &goal.q_grasp, &[], settings);
     };
@@ -181,13 +183,13 @@ pub fn plan_grasp(world: &CollisionWorld, settings: &PlannerSettings, goal: &Gra
 
 /// `world` with the planner's clearance margin added to the padding: the world the
 /// motion planner checks in.
-pub fn planning_world(world: &CollisionWorld, settings: &PlannerSettings) -> CollisionWorld {
+pub fn planning_world(world: &CollisionWorld, settings: &PlannerConfig) -> CollisionWorld {
     world.with_padding(world.padding_m() + settings.clearance_margin_m)
 }
 
 /// Algorithm 1's selection over `candidates` (sorted by descending confidence) for
 /// the right arm at `q_actual`, in `world` (holding arm and cloth as they are now).
-pub fn select_grasp(world: &CollisionWorld, settings: &PlannerSettings, candidates: &[GraspCandidate], q_actual: &Joints) -> GraspSelection {
+pub fn select_grasp(world: &CollisionWorld, settings: &PlannerConfig, candidates: &[GraspCandidate], q_actual: &Joints) -> GraspSelection {
     let mut verdicts = Vec::with_capacity(candidates.len());
     let mut in_reach = 0;
     let checked = planning_world(world, settings);

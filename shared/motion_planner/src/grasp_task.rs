@@ -15,7 +15,9 @@ use collision_world::{ClothObstacle, CollisionWorld};
 
 use crate::grasp_selection::select_grasp;
 use crate::holding_sequence::{HoldingAction, HoldingSequence, HoldingStep};
-use crate::{plan_motion, PlannerSettings};
+use cell_config::PlannerConfig;
+
+use crate::plan_motion;
 
 /// What the process must do after an event.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,7 +39,7 @@ pub enum TaskState {
 }
 
 pub struct GraspTask {
-    settings: PlannerSettings,
+    settings: PlannerConfig,
     sequence: HoldingSequence,
     state: TaskState,
     next_id: u64,
@@ -45,7 +47,7 @@ pub struct GraspTask {
 
 impl GraspTask {
     /// `first_trajectory_id`: ids count up from here (distinct per process start).
-    pub fn new(settings: PlannerSettings, holding: &HoldingConfig, first_trajectory_id: u64) -> Self {
+    pub fn new(settings: PlannerConfig, holding: &HoldingConfig, first_trajectory_id: u64) -> Self {
         Self {
             settings,
             sequence: HoldingSequence::new(holding),
@@ -118,7 +120,7 @@ impl GraspTask {
                 let mut w = world.clone();
                 w.set_cloth(ClothObstacle::empty());
                 // Slowly: the cloth hangs from it.
-                let settings = PlannerSettings { limit_fraction: self.settings.holding_limit_fraction, ..self.settings.clone() };
+                let settings = PlannerConfig { limit_fraction: self.settings.holding_limit_fraction, ..self.settings.clone() };
                 let q_left = *world.arm_configuration(ArmId::Left);
                 match plan_motion(&w, ArmId::Left, &q_left, &q, &settings) {
                     Ok(plan) => {

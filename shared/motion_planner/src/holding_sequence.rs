@@ -9,7 +9,9 @@ use collision_world::CollisionWorld;
 use fr3_model::Joints;
 
 use crate::grasp_selection::{select_grasp, GraspSelection};
-use crate::{MotionPlan, PlannerSettings};
+use cell_config::PlannerConfig;
+
+use crate::MotionPlan;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HoldingStep {
@@ -110,7 +112,7 @@ pub struct GraspAttempt {
 /// the attempt as infeasible).
 pub fn run_algorithm1(
     mut world: CollisionWorld,
-    settings: &PlannerSettings,
+    settings: &PlannerConfig,
     holding: &HoldingConfig,
     q_right: &Joints,
     mut detect: impl FnMut(HoldingStep, &CollisionWorld) -> Vec<GraspCandidate>,

@@ -10,7 +10,11 @@
 //! * [`grasp_selection`]: Algorithm 1's choice among ranked candidates (reach,
 //!   IK sweep, joint limits, collision of the grasp and of its approach, plan);
 //! * [`holding_sequence`]: Algorithm 1's retries with the holding arm at
-//!   `q_default`, `q_near`, `q_far`.
+//!   `q_default`, `q_near`, `q_far`;
+//! * [`grasp_task`]: all of it as the event-driven state machine the planner
+//!   process runs;
+//! * [`benchmark_scene`]: the fixed scene the tests, benchmarks and the OMPL
+//!   comparison share.
 
 pub mod benchmark_scene;
 pub mod grasp_selection;
@@ -18,7 +22,6 @@ pub mod grasp_task;
 pub mod holding_sequence;
 pub mod motion_check;
 pub mod motion_plan;
-pub mod planner_settings;
 pub mod rrt_connect;
 pub mod shortcut;
 pub mod time_parameterization;
@@ -28,4 +31,5 @@ pub use grasp_selection::{select_grasp, CandidateRejection, CandidateVerdict, Gr
 pub use holding_sequence::{run_algorithm1, GraspAttempt, GraspFailure, HoldingAction, HoldingSequence, HoldingStep};
 pub use motion_check::MotionChecker;
 pub use motion_plan::{plan_motion, plan_through, MotionPlan, PlanError};
-pub use planner_settings::PlannerSettings;
+/// The planner's settings are `[planner]` of the cell description, as validated.
+pub use cell_config::PlannerConfig;

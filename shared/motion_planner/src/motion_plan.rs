@@ -10,7 +10,9 @@ use seeded_rng::SplitMix64;
 use crate::rrt_connect::{rrt_connect, RrtFailure, RrtParams};
 use crate::shortcut::shortcut;
 use crate::time_parameterization::{limit_usage, time_parameterize, LimitUsage, TimingFailure};
-use crate::{MotionChecker, PlannerSettings};
+use cell_config::PlannerConfig;
+
+use crate::MotionChecker;
 
 #[derive(Debug, Clone)]
 pub struct MotionPlan {
@@ -61,7 +63,7 @@ pub fn plan_motion(
     arm: ArmId,
     from: &Joints,
     to: &Joints,
-    settings: &PlannerSettings,
+    settings: &PlannerConfig,
 ) -> Result<MotionPlan, PlanError> {
     plan_through(world, arm, from, to, &[], settings)
 }
@@ -74,7 +76,7 @@ pub fn plan_through(
     from: &Joints,
     to: &Joints,
     approach: &[(Joints, ClothContact)],
-    settings: &PlannerSettings,
+    settings: &PlannerConfig,
 ) -> Result<MotionPlan, PlanError> {
     let checker = MotionChecker::new(world, arm, settings.clearance_margin_m);
     checker.check(from, ClothContact::Forbidden).map_err(PlanError::StartInCollision)?;
@@ -91,7 +93,7 @@ pub fn plan_through(
     let mut edge_contacts = vec![ClothContact::Forbidden; waypoints.len() - 1];
     waypoints.extend(approach.iter().map(|(q, _)| *q));
     edge_contacts.extend(approach.iter().map(|(_, c)| *c));
-    let (points, point_edges) = time_parameterize(&waypoints, settings.limit_fraction, settings.sample_period_s, &TrajectoryCheck::default())
+    let (points, point_edges) = time_parameterize(&waypoints, settings.limit_fraction, settings.sample_period_s(), &TrajectoryCheck::default())
         .map_err(PlanError::Timing)?;
     Ok(MotionPlan {
         rrt_waypoints: raw.len(),

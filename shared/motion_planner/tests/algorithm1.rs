@@ -5,7 +5,7 @@ use cell_config::CellConfig;
 use cell_contract::{ArmId, GraspCandidate};
 use motion_planner::benchmark_scene::{candidate, scene_world, sheet_grasp, standard_grasps, Q_BEHIND_SHEET};
 use motion_planner::holding_sequence::run_algorithm1;
-use motion_planner::{CandidateRejection, GraspFailure, HoldingStep, PlannerSettings};
+use motion_planner::{CandidateRejection, GraspFailure, HoldingStep};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
 fn config() -> CellConfig {
@@ -29,7 +29,7 @@ struct Run {
 
 fn run(candidates: Vec<GraspCandidate>) -> Run {
     let cfg = config();
-    let settings = PlannerSettings::from_config(&cfg);
+    let settings = cfg.planner.clone();
     let mut moves = Vec::new();
     let attempt = run_algorithm1(
         scene_world(&cfg),
@@ -95,7 +95,7 @@ fn nothing_within_reach_fails_at_once() {
 #[test]
 fn fresh_candidates_after_moving_the_holding_arm_are_used() {
     let cfg = config();
-    let settings = PlannerSettings::from_config(&cfg);
+    let settings = cfg.planner.clone();
     let grasps = standard_grasps();
     let attempt = run_algorithm1(
         scene_world(&cfg),

@@ -4,7 +4,7 @@ use cell_config::CellConfig;
 use cell_contract::{arm_faults, ArmId, ArmState, GraspCandidates, MessageHeader};
 use collision_world::CollisionWorld;
 use motion_planner::benchmark_scene::{candidate, scene_world, sheet_grasp, standard_grasps, Q_BEHIND_SHEET};
-use motion_planner::{GraspTask, HoldingStep, PlannerSettings, TaskOutput, TaskState};
+use motion_planner::{GraspTask, HoldingStep, TaskOutput, TaskState};
 
 fn config() -> CellConfig {
     cell_config::load_embedded_default().unwrap().config
@@ -45,7 +45,7 @@ fn trajectories(out: &[TaskOutput]) -> Vec<(ArmId, u64, usize)> {
 #[test]
 fn a_feasible_candidate_is_executed_and_completion_finishes_the_task() {
     let cfg = config();
-    let mut task = GraspTask::new(PlannerSettings::from_config(&cfg), &cfg.holding, 100);
+    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 100);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[standard_grasps()[0]]));
     let t = trajectories(&out);
     assert_eq!(t.len(), 1);
@@ -64,7 +64,7 @@ fn a_feasible_candidate_is_executed_and_completion_finishes_the_task() {
 #[test]
 fn infeasible_candidates_move_the_holding_arm_and_only_fresh_candidates_count() {
     let cfg = config();
-    let mut task = GraspTask::new(PlannerSettings::from_config(&cfg), &cfg.holding, 1);
+    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
     let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table]));
     assert!(out.iter().any(|o| matches!(o, TaskOutput::Report { message, .. } if message.contains("candidate 0") && message.contains("table"))), "{out:?}");
@@ -90,12 +90,12 @@ fn infeasible_candidates_move_the_holding_arm_and_only_fresh_candidates_count() 
 fn nothing_in_reach_fails_at_once_and_a_fault_ends_the_attempt() {
     let cfg = config();
     let far = nalgebra::Isometry3::translation(0.0, 0.9, 0.3);
-    let mut task = GraspTask::new(PlannerSettings::from_config(&cfg), &cfg.holding, 1);
+    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[far]));
     assert!(trajectories(&out).is_empty());
     assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("within reach")));
 
-    let mut task = GraspTask::new(PlannerSettings::from_config(&cfg), &cfg.holding, 1);
+    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
     task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]));
     let out = task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::TRACKING_ERROR), None);
     assert!(matches!(&out[0], TaskOutput::Report { warning: true, .. }));

@@ -9,7 +9,7 @@ use collision_world::{ClothContact, CollisionWorld};
 use fr3_model::Joints;
 use motion_planner::benchmark_scene::{scene_world, standard_grasps, Q_BEHIND_SHEET};
 use motion_planner::grasp_selection::{evaluate_candidate, plan_grasp};
-use motion_planner::{plan_motion, MotionPlan, PlanError, PlannerSettings};
+use motion_planner::{plan_motion, MotionPlan, PlanError, PlannerConfig};
 
 fn config() -> CellConfig {
     cell_config::load_embedded_default().unwrap().config
@@ -42,7 +42,7 @@ fn standard_grasps_plan_collision_free_and_pass_the_torque_loop_check() {
     let cfg = config();
     let world = scene_world(&cfg);
     assert!(world.cloth().len() > 100, "the sheet is an obstacle: {}", world.cloth().len());
-    let settings = PlannerSettings::from_config(&cfg);
+    let settings = cfg.planner.clone();
     let mut planned = 0;
     for (i, grasp) in standard_grasps().iter().enumerate() {
         let Ok(goal) = evaluate_candidate(&world, &settings, grasp, &Q_BEHIND_SHEET) else { continue };
@@ -77,7 +77,7 @@ fn standard_grasps_plan_collision_free_and_pass_the_torque_loop_check() {
 fn the_same_seed_plans_the_same_path_and_a_blocked_goal_is_reported() {
     let cfg = config();
     let world = scene_world(&cfg);
-    let settings = PlannerSettings::from_config(&cfg);
+    let settings = cfg.planner.clone();
     let goal = evaluate_candidate(&world, &settings, &standard_grasps()[3], &Q_BEHIND_SHEET).unwrap();
     let a = plan_grasp(&world, &settings, &goal, &Q_BEHIND_SHEET).unwrap();
     let b = plan_grasp(&world, &settings, &goal, &Q_BEHIND_SHEET).unwrap();
@@ -90,7 +90,7 @@ fn the_same_seed_plans_the_same_path_and_a_blocked_goal_is_reported() {
         other => panic!("{other:?}"),
     }
     // Too few samples to get around the sheet.
-    let few = PlannerSettings { rrt_max_samples: 10, ..settings.clone() };
+    let few = PlannerConfig { rrt_max_samples: 10, ..settings.clone() };
     match plan_grasp(&world, &few, &goal, &Q_BEHIND_SHEET) {
         Err(PlanError::NoPath(e)) => assert!(e.to_string().contains("10 samples"), "{e}"),
         other => panic!("{other:?}"),
@@ -101,7 +101,7 @@ fn the_same_seed_plans_the_same_path_and_a_blocked_goal_is_reported() {
 fn a_move_next_to_a_joint_limit_is_slowed_to_its_velocity_limit() {
     let cfg = config();
     let world = CollisionWorld::from_config(&cfg);
-    let settings = PlannerSettings { limit_fraction: 1.0, ..PlannerSettings::from_config(&cfg) };
+    let settings = PlannerConfig { limit_fraction: 1.0, ..cfg.planner.clone() };
     let from = cfg.arms.right.q_start;
     // Joint 1 close to its upper limit 2.7437: the FR3 allows at most
     // -0.3 + sqrt(12 (2.7501 - q)) rad/s there, 0.21 rad/s at the goal.

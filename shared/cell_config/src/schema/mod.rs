@@ -6,6 +6,7 @@
 
 mod arms;
 mod camera;
+mod planner;
 mod pose;
 mod process;
 mod qos;
@@ -22,7 +23,8 @@ pub use qos::{FrameQos, HealthQos, QosConfig};
 pub use sim::{ClothConfig, SimConfig};
 pub use supervisor::SupervisorConfig;
 pub use torque_loop::{RealtimeConfig, StretchConfig, TorqueLoopConfig};
-pub use world::{BoxObstacle, ClothObstacleConfig, PlannerConfig, WorldConfig};
+pub use planner::PlannerConfig;
+pub use world::{BoxObstacle, ClothObstacleConfig, WorldConfig};
 
 use serde::{Deserialize, Serialize};
 
