@@ -67,6 +67,7 @@ fn main() {
     let settings = cfg.planner.clone();
     let mut times = Vec::new();
     let mut checks = Vec::new();
+    let (mut motion_s, mut quintic_s) = (0.0, 0.0);
     let mut failures = Vec::new();
     for (i, g) in grasps.iter().enumerate() {
         let Ok(goal) = evaluate_candidate(&checked, &settings, g, &Q_BEHIND_SHEET) else {
@@ -79,6 +80,8 @@ fn main() {
             Ok(plan) => {
                 times.push(start.elapsed().as_secs_f64() * 1e3);
                 checks.push(plan.collision_checks as f64);
+                motion_s += plan.duration_s;
+                quintic_s += motion_planner::time_parameterization::quintic_duration_s(&plan.waypoints, settings.limit_fraction);
             }
             Err(e) => failures.push(format!("grasp {i}: {e}")),
         }
@@ -102,12 +105,16 @@ fn main() {
         "rrt_p95_ms": p95,
         "rrt_max_ms": sorted.last(),
         "rrt_mean_collision_checks": checks.iter().sum::<f64>() / checks.len().max(1) as f64,
+        "mean_motion_duration_s": motion_s / times.len().max(1) as f64,
+        "mean_quintic_duration_s_same_waypoints": quintic_s / times.len().max(1) as f64,
         "failures": failures,
     });
     println!(
-        "collision check {check_ns:.0} ns/configuration = {:.1} x FK ({fk_ns:.0} ns); 64 candidates (q7 step 5 deg) filtered in {filter_ms:.1} ms, {feasible} feasible; RRT-Connect over {} goals: median {median:.1} ms, p95 {p95:.1} ms",
+        "collision check {check_ns:.0} ns/configuration = {:.1} x FK ({fk_ns:.0} ns); 64 candidates (q7 step 5 deg) filtered in {filter_ms:.1} ms, {feasible} feasible; RRT-Connect over {} goals: median {median:.1} ms, p95 {p95:.1} ms; motions {:.2} s on average (quintic stops at the same waypoints: {:.2} s)",
         check_ns / fk_ns,
-        times.len()
+        times.len(),
+        motion_s / times.len().max(1) as f64,
+        quintic_s / times.len().max(1) as f64,
     );
     println!("{report}");
 }

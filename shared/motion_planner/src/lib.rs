@@ -17,6 +17,7 @@
 //!   comparison share.
 
 pub mod benchmark_scene;
+pub mod double_s;
 pub mod grasp_selection;
 pub mod grasp_task;
 pub mod holding_sequence;

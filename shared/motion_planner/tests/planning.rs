@@ -64,6 +64,10 @@ fn standard_grasps_plan_collision_free_and_pass_the_torque_loop_check() {
         recheck_at_1_mrad(&world, &plan);
         TrajectoryCheck::default().check(&plan.points, &Q_BEHIND_SHEET, &[0.0; 7]).unwrap_or_else(|r| panic!("grasp {i}: {r}"));
         assert!(plan.usage.velocity <= settings.limit_fraction + 1e-6, "{:?}", plan.usage);
+        // Not slower than quintic time laws on the same waypoints (their nominal
+        // durations, before any slow-down near joint limits).
+        let quintic = motion_planner::time_parameterization::quintic_duration_s(&plan.waypoints, settings.limit_fraction);
+        assert!(plan.duration_s < quintic, "grasp {i}: {} s vs quintic {quintic} s", plan.duration_s);
         // The last point is the grasp, reached exactly.
         let last = plan.points.last().unwrap();
         assert!((0..7).all(|j| (last.q[j] - goal.q_grasp[j]).abs() < 1e-12), "{:?}", last.q);
@@ -110,6 +114,6 @@ fn a_move_next_to_a_joint_limit_is_slowed_to_its_velocity_limit() {
     let plan = plan_motion(&world, ArmId::Right, &from, &to, &settings).unwrap();
     TrajectoryCheck::default().check(&plan.points, &from, &[0.0; 7]).unwrap();
     assert!(plan.usage.velocity <= 1.0 + 1e-6, "{:?}", plan.usage);
-    let nominal = motion_planner::time_parameterization::nominal_duration_s(&plan.waypoints, 1.0);
+    let nominal = motion_planner::time_parameterization::nominal_duration_s(&plan.waypoints, 1.0, 0.01, &TrajectoryCheck::default());
     assert!(plan.duration_s > nominal * 1.2, "{} vs nominal {nominal}", plan.duration_s);
 }
