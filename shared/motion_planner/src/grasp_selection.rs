@@ -8,12 +8,11 @@
 //! so the hand is the grasp frame turned -pi/2 about z; the hand is symmetric, so
 //! the grasp turned +pi/2 is the same grasp and is tried as well.
 
+use cell_config::PlannerConfig;
 use cell_contract::{ArmId, GraspCandidate};
 use collision_world::{ClothContact, Collision, CollisionWorld};
 use fr3_model::{ik_sweep, Joints};
 use nalgebra::{Isometry3, Matrix4, Translation3, UnitQuaternion, Vector3};
-
-use cell_config::PlannerConfig;
 
 use crate::{plan_through, MotionPlan, PlanError};
 

@@ -9,14 +9,12 @@
 //!        |                                        \--fail--> Finished(Err)
 //! ```
 
-use cell_config::HoldingConfig;
+use cell_config::{HoldingConfig, PlannerConfig};
 use cell_contract::{arm_faults, ArmId, ArmState, GraspCandidates, TrajectoryPoint};
 use collision_world::{ClothObstacle, CollisionWorld};
 
 use crate::grasp_selection::select_grasp;
 use crate::holding_sequence::{HoldingAction, HoldingSequence, HoldingStep};
-use cell_config::PlannerConfig;
-
 use crate::plan_motion;
 
 /// What the process must do after an event.

@@ -3,14 +3,12 @@
 //! when nothing was within reach at `q_default` (moving the cloth a few centimetres
 //! will not bring it into reach).
 
-use cell_config::HoldingConfig;
+use cell_config::{HoldingConfig, PlannerConfig};
 use cell_contract::{ArmId, GraspCandidate};
 use collision_world::CollisionWorld;
 use fr3_model::Joints;
 
 use crate::grasp_selection::{select_grasp, GraspSelection};
-use cell_config::PlannerConfig;
-
 use crate::MotionPlan;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,6 +1,7 @@
 //! One motion of one arm: RRT-Connect to the goal, shortcutting, then (for a
 //! grasp) the straight approach legs, timed within the FR3 limits.
 
+use cell_config::PlannerConfig;
 use arm_safety::TrajectoryCheck;
 use cell_contract::{ArmId, TrajectoryPoint};
 use collision_world::{ClothContact, Collision, CollisionWorld};
@@ -10,8 +11,6 @@ use seeded_rng::SplitMix64;
 use crate::rrt_connect::{rrt_connect, RrtFailure, RrtParams};
 use crate::shortcut::shortcut;
 use crate::time_parameterization::{limit_usage, time_parameterize, LimitUsage, TimingFailure};
-use cell_config::PlannerConfig;
-
 use crate::MotionChecker;
 
 #[derive(Debug, Clone)]
