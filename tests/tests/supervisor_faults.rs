@@ -8,7 +8,7 @@ use cell_contract::ProcessRunState;
 use cell_ipc::{list_cell_nodes, NodeLiveness};
 use cell_system_tests::{bin, is_alive, run_cell, unique_cell, RunningCell};
 
-const PROCESSES: [&str; 4] = ["camera", "inference", "torque_loop_left", "torque_loop_right"];
+const PROCESSES: [&str; 5] = ["camera", "inference", "planner", "torque_loop_left", "torque_loop_right"];
 
 fn pid_of(cell: &mut RunningCell, name: &str) -> u32 {
     cell.process(name).unwrap().pid
@@ -98,7 +98,7 @@ fn cell_down_stops_every_process_and_leaves_no_node() {
     let report: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
     assert_eq!(report["cell"], name.as_str());
     let names: Vec<_> = report["processes"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap().to_owned()).collect();
-    assert_eq!(names, ["camera", "inference", "torque_loop_left", "torque_loop_right"]);
+    assert_eq!(names, PROCESSES);
     for p in report["processes"].as_array().unwrap() {
         assert_eq!(p["state"], "running");
         assert!(p["last_heartbeat_ms"].as_u64().unwrap() < 1000);
