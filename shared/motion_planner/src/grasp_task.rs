@@ -41,6 +41,10 @@ pub struct GraspTask {
     sequence: HoldingSequence,
     state: TaskState,
     next_id: u64,
+    /// Latched faults of (left, right) from the newest states: no motion is planned
+    /// while either arm has any (the torque loop would reject it until cleared).
+    faults: [u32; 2],
+    reported_faults: [u32; 2],
 }
 
 impl GraspTask {
@@ -51,6 +55,8 @@ impl GraspTask {
             sequence: HoldingSequence::new(holding),
             state: TaskState::AwaitingCandidates { step: HoldingStep::Default, after_frame: None },
             next_id: first_trajectory_id,
+            faults: [0; 2],
+            reported_faults: [0; 2],
         }
     }
 
@@ -88,6 +94,17 @@ impl GraspTask {
         let mut out = Vec::new();
         let TaskState::AwaitingCandidates { step, after_frame } = self.state else { return out };
         if after_frame.is_some_and(|f| candidates.frame_sequence <= f) {
+            return out;
+        }
+        if self.faults != [0; 2] {
+            if self.faults != self.reported_faults {
+                let names = |f: u32| arm_faults::names(f).collect::<Vec<_>>().join(", ");
+                out.push(TaskOutput::Report {
+                    warning: true,
+                    message: format!("candidates ignored until the arms' faults are cleared (left: [{}], right: [{}])", names(self.faults[0]), names(self.faults[1])),
+                });
+                self.reported_faults = self.faults;
+            }
             return out;
         }
         let q_right = *world.arm_configuration(ArmId::Right);
@@ -137,6 +154,10 @@ impl GraspTask {
     /// The newest state of each arm, and the newest frame sequence seen.
     pub fn on_arm_states(&mut self, left: &ArmState, right: &ArmState, newest_frame: Option<u64>) -> Vec<TaskOutput> {
         let mut out = Vec::new();
+        self.faults = [left.fault_flags, right.fault_flags];
+        if self.faults == [0; 2] {
+            self.reported_faults = [0; 2];
+        }
         match self.state {
             TaskState::MovingHoldingArm { step, id } => {
                 if left.fault_flags != 0 {

@@ -101,3 +101,19 @@ fn nothing_in_reach_fails_at_once_and_a_fault_ends_the_attempt() {
     assert!(matches!(&out[0], TaskOutput::Report { warning: true, .. }));
     assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("tracking")), "{:?}", task.state());
 }
+
+#[test]
+fn candidates_wait_while_an_arm_has_latched_faults() {
+    let cfg = config();
+    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::COMMAND_TIMEOUT), None);
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]));
+    assert!(trajectories(&out).is_empty());
+    assert!(matches!(&out[0], TaskOutput::Report { warning: true, message } if message.contains("command_timeout")), "{out:?}");
+    // Reported once, not for every list.
+    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(2, &[standard_grasps()[0]])).is_empty());
+    // Cleared: the next list is planned.
+    task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), None);
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(3, &[standard_grasps()[0]]));
+    assert_eq!(trajectories(&out).len(), 1);
+}
