@@ -21,12 +21,19 @@ const A4: f64 = 0.0825;
 const A7: f64 = 0.088;
 // Fixed lengths and angles of the shoulder-elbow-wrist triangle (checked against
 // their definitions in the tests): |(A4, D3)|, |(A4, D5)|, atan(D5/A4),
-// atan(D3/A4), atan(A4/D5).
+// atan(D3/A4); theta_46h = atan(A4/D5) enters only through its cosine and sine.
 const L24: f64 = 0.3265918706887849;
 const L46: f64 = 0.39276233271534583;
 const THETA_H46: f64 = 1.3591695180292669;
 const THETA_342: f64 = 1.3154207119075148;
-const THETA_46H: f64 = 0.21162680876562978;
+// Cosines and sines of theta_46h, theta_342 and of K = theta_342 - theta_46h: the
+// sums of angles below are taken through them rather than through trigonometry.
+const C46H: f64 = D5 / L46;
+const S46H: f64 = A4 / L46;
+const C342: f64 = A4 / L24;
+const S342: f64 = D3 / L24;
+const CK: f64 = C342 * C46H + S342 * S46H;
+const SK: f64 = S342 * C46H - C342 * S46H;
 
 /// Solutions in the order of the reference: B1C1, B1C2, B2C1, B2C2 (B: the two q6
 /// cases, C: the two shoulder cases). `None` where that branch has no valid solution.
@@ -40,7 +47,7 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
         return out;
     }
     let (l24, l46) = (L24, L46);
-    let (theta_h46, theta_342, theta_46h) = (THETA_H46, THETA_342, THETA_46H);
+    let (theta_h46, theta_342) = (THETA_H46, THETA_342);
 
     let r_ee: Matrix3<f64> = o_t_ee.fixed_view::<3, 3>(0, 0).into_owned();
     let z_ee: Vector3<f64> = o_t_ee.fixed_view::<3, 1>(0, 2).into_owned();
@@ -56,23 +63,31 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
     if l24 + l46 < l26 || l24 + l26 < l46 || l26 + l46 < l24 {
         return out;
     }
-    let theta246 = triangle_angle(l24, l46, l26);
+    let elbow = Triangle::new(l24, l46, l26);
+    let theta246 = elbow.angle();
     let q4 = theta246 + theta_h46 + theta_342 - 2.0 * std::f64::consts::PI;
     if !(q4 > Q_LOWER[3] && q4 < Q_UPPER[3]) {
         return out;
     }
+    let (s246, c246) = elbow.sin_cos();
 
     // q6: two cases.
-    let theta462 = triangle_angle(l26, l46, l24);
-    let theta26h = theta_46h + theta462;
-    let d26 = -l26 * theta26h.cos();
+    let (s462, c462) = Triangle::new(l26, l46, l24).sin_cos();
+    // cos(theta_46h + theta462)
+    let d26 = -l26 * (C46H * c462 - S46H * s462);
     let z6 = z_ee.cross(&x6);
     let y6 = z6.cross(&x6);
     let r6 = Matrix3::from_columns(&[x6, y6.normalize(), z6.normalize()]);
     let v6_62 = r6.transpose() * (-v26);
+    let rho6 = v6_62.x.hypot(v6_62.y);
     let phi6 = v6_62.y.atan2(v6_62.x);
-    let theta6 = (d26 / (v6_62.x * v6_62.x + v6_62.y * v6_62.y).sqrt()).clamp(-1.0, 1.0).asin();
+    let sin_theta6 = (d26 / rho6).clamp(-1.0, 1.0);
+    let theta6 = sin_theta6.asin();
     let mut q6 = [std::f64::consts::PI - theta6 - phi6, theta6 - phi6];
+    // Their sines and cosines from those of theta6 and phi6 (2 pi shifts below
+    // change neither).
+    let (st, ct, sp, cp) = (sin_theta6, (1.0 - sin_theta6 * sin_theta6).max(0.0).sqrt(), v6_62.y / rho6, v6_62.x / rho6);
+    let q6_sin_cos = [(st * cp + ct * sp, -(ct * cp - st * sp)), (st * cp - ct * sp, ct * cp + st * sp)];
     let mut q6_valid = [false; 2];
     for (value, valid) in q6.iter_mut().zip(q6_valid.iter_mut()) {
         if *value <= Q_LOWER[5] {
@@ -86,15 +101,18 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
         return out;
     }
 
-    // q1, q2: two shoulder cases per q6 case.
-    let theta_p26 = 3.0 * std::f64::consts::FRAC_PI_2 - theta462 - theta246 - theta_342;
-    let theta_p = std::f64::consts::PI - theta_p26 - theta26h;
-    let lp6 = l26 * theta_p26.sin() / theta_p.sin();
+    // q1, q2: two shoulder cases per q6 case. With theta_p26 = 3 pi/2 - theta462 -
+    // theta246 - theta_342 and theta_p = pi - theta_p26 - theta_26h, the reference's
+    // lp6 = l26 sin(theta_p26) / sin(theta_p) is l26 cos(X) / cos(theta246 + K),
+    // X = theta462 + theta246 + theta_342, K = theta_342 - theta_46h.
+    let (s_sum, c_sum) = (s462 * c246 + c462 * s246, c462 * c246 - s462 * s246);
+    let cos_x = c_sum * C342 - s_sum * S342;
+    let lp6 = l26 * cos_x / (c246 * CK - s246 * SK);
     for b in 0..2 {
         if !q6_valid[b] {
             continue;
         }
-        let (s6, c6) = q6[b].sin_cos();
+        let (s6, c6) = q6_sin_cos[b];
         let z5 = r6 * Vector3::new(s6, c6, 0.0);
         let v2p = p6 - lp6 * z5 - p2;
         let l2p = v2p.norm();
@@ -124,13 +142,23 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
         if !within(4, q5) {
             continue;
         }
-        for (c, (q1, q2, c1, s1, c2, s2)) in shoulders.into_iter().enumerate() {
+        // q3 for the first shoulder case: x3 in frame 2, (R1 R12)ᵀ x3 written out.
+        // The flipped case negates both of its atan2 arguments: q3 ± pi.
+        let (_, _, c1, s1, c2, s2) = shoulders[0];
+        let w = Vector3::new(c1 * x3.x + s1 * x3.y, -s1 * x3.x + c1 * x3.y, x3.z);
+        let q3_first = w.y.atan2(c2 * w.x - s2 * w.z);
+        let q3_flipped = if singular {
+            q3_first
+        } else if q3_first > 0.0 {
+            q3_first - std::f64::consts::PI
+        } else {
+            q3_first + std::f64::consts::PI
+        };
+        for (c, (q1, q2, ..)) in shoulders.into_iter().enumerate() {
             if !(within(0, q1) && within(1, q2)) {
                 continue;
             }
-            // q3: x3 in frame 2, (R1 R12)ᵀ x3 written out.
-            let w = Vector3::new(c1 * x3.x + s1 * x3.y, -s1 * x3.x + c1 * x3.y, x3.z);
-            let q3 = w.y.atan2(c2 * w.x - s2 * w.z);
+            let q3 = if c == 0 { q3_first } else { q3_flipped };
             if !within(2, q3) {
                 continue;
             }
@@ -146,16 +174,33 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
     out
 }
 
-/// The angle between sides `a` and `b` of the triangle with third side `c`, in a
-/// form that keeps full precision near 0 and pi (Kahan's): the law of cosines
+/// The angle between sides `a` and `b` of a triangle with third side `c`, in
+/// Kahan's form, which keeps full precision near 0 and pi: the law of cosines
 /// through acos loses half the digits there, and the elbow case's boundary
 /// q4 = -0.467 rad is exactly where the shoulder-elbow-wrist angle reaches pi.
-fn triangle_angle(a: f64, b: f64, c: f64) -> f64 {
-    let (a, b) = (a.max(b), a.min(b));
-    let mu = if b >= c { c - (a - b) } else { b - (a - c) };
-    let num = ((a - b) + c) * mu;
-    let den = (a + (b + c)) * ((a - c) + b);
-    2.0 * num.max(0.0).sqrt().atan2(den.max(0.0).sqrt())
+/// The angle is 2 atan(sqrt(num / den)); its sine and cosine follow without
+/// trigonometry.
+struct Triangle {
+    num: f64,
+    den: f64,
+}
+
+impl Triangle {
+    fn new(a: f64, b: f64, c: f64) -> Self {
+        let (a, b) = (a.max(b), a.min(b));
+        let mu = if b >= c { c - (a - b) } else { b - (a - c) };
+        Self { num: (((a - b) + c) * mu).max(0.0), den: ((a + (b + c)) * ((a - c) + b)).max(0.0) }
+    }
+
+    fn angle(&self) -> f64 {
+        2.0 * self.num.sqrt().atan2(self.den.sqrt())
+    }
+
+    /// (sin, cos) of the angle: with t = tan(angle / 2), 2t / (1 + t²) and (1 - t²) / (1 + t²).
+    fn sin_cos(&self) -> (f64, f64) {
+        let sum = self.num + self.den;
+        (2.0 * (self.num * self.den).sqrt() / sum, (self.den - self.num) / sum)
+    }
 }
 
 fn within(joint: usize, value: f64) -> bool {
@@ -224,14 +269,25 @@ mod tests {
         assert!((L46 - (A4 * A4 + D5 * D5).sqrt()).abs() < 1e-16);
         assert!((THETA_H46 - (D5 / A4).atan()).abs() < 1e-15);
         assert!((THETA_342 - (D3 / A4).atan()).abs() < 1e-15);
-        assert!((THETA_46H - (A4 / D5).atan()).abs() < 1e-15);
     }
 
     #[test]
-    fn triangle_angle_is_the_law_of_cosines() {
+    fn triangle_angle_is_the_law_of_cosines_with_its_sine_and_cosine() {
         for (a, b, c) in [(3.0, 4.0, 5.0), (1.0, 1.0, 1.0), (2.0, 3.0, 4.5), (1.0, 1.0, 1.999_999)] {
             let cosine: f64 = (a * a + b * b - c * c) / (2.0 * a * b);
-            assert!((triangle_angle(a, b, c) - cosine.acos()).abs() < 1e-6, "{a} {b} {c}");
+            let t = Triangle::new(a, b, c);
+            assert!((t.angle() - cosine.acos()).abs() < 1e-6, "{a} {b} {c}");
+            let (s, co) = t.sin_cos();
+            assert!((s - t.angle().sin()).abs() < 1e-12 && (co - t.angle().cos()).abs() < 1e-12, "{a} {b} {c}");
         }
+    }
+
+    #[test]
+    fn angle_constants_match_their_trigonometry() {
+        let theta_46h = (A4 / D5).atan();
+        assert!((C46H - theta_46h.cos()).abs() < 1e-15 && (S46H - theta_46h.sin()).abs() < 1e-15);
+        assert!((C342 - THETA_342.cos()).abs() < 1e-15 && (S342 - THETA_342.sin()).abs() < 1e-15);
+        let k = THETA_342 - theta_46h;
+        assert!((CK - k.cos()).abs() < 1e-15 && (SK - k.sin()).abs() < 1e-15);
     }
 }
