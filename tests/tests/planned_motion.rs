@@ -28,7 +28,7 @@ fn a_planned_grasp_runs_on_the_simulated_arm_and_stays_clear() {
     world.set_arm_configuration(ArmId::Left, &left_q);
     let settings = cfg.planner.clone();
     let goal = evaluate_candidate(&planning_world(&world, &settings), &settings, &standard_grasps()[7], &start.q).expect("grasp 7 is feasible");
-    let plan = plan_grasp(&world, &settings, &goal, &start.q).expect("plan");
+    let plan = plan_grasp(&world, &settings, &goal, &start.q, None).expect("plan");
     assert!(plan.waypoints.len() >= 3);
 
     let mut planner = TestPlanner::new(&name, ArmId::Right);

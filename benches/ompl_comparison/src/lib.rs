@@ -134,7 +134,7 @@ pub unsafe extern "C" fn sample_bounds(lower: *mut f64, upper: *mut f64) {
 pub unsafe extern "C" fn scene_plan(scene: *const Scene, index: u32, seed: u64, search_ms: *mut f64, ms: *mut f64, waypoints: *mut u32) -> i32 {
     let scene = &*scene;
     let Some(Some((s, g))) = scene.problems.get(index as usize) else { return 0 };
-    let params = RrtParams { step_rad: scene.settings.rrt_step_rad, max_samples: scene.settings.rrt_max_samples };
+    let params = RrtParams { step_rad: scene.settings.rrt_step_rad, max_samples: scene.settings.rrt_max_samples, deadline: None };
     let mut rng = SplitMix64::new(seed);
     let started = Instant::now();
     let result = rrt_connect(s, g, &scene.checker, &params, &mut rng).map(|raw| {

@@ -789,6 +789,16 @@ fn planner(c: &mut Checker, cfg: &CellConfig) {
     c.range_f_above("planner.rrt_step_rad", p.rrt_step_rad, 0.0, 1.0, "radians");
     c.range_i("planner.rrt_max_samples", p.rrt_max_samples, 10, 1_000_000, "samples");
     c.range_i("planner.shortcut_attempts", p.shortcut_attempts, 0, 100_000, "attempts");
+    let budget_max = (cfg.supervisor.heartbeat_timeout_ms / 2).max(10);
+    if !(10..=budget_max).contains(&p.selection_budget_ms) {
+        c.push(
+            "planner.selection_budget_ms",
+            format!(
+                "planner.selection_budget_ms = {}: expected 10..={budget_max} (milliseconds; at most half of supervisor.heartbeat_timeout_ms = {}, or the planner would be killed as hung while it plans)",
+                p.selection_budget_ms, cfg.supervisor.heartbeat_timeout_ms
+            ),
+        );
+    }
     c.range_i("planner.seed", p.seed, 0, i64::MAX as i128, "seed");
     c.range_f_above("planner.limit_fraction", p.limit_fraction, 0.0, 1.0, "fraction of the FR3 limits");
     c.range_i("planner.sample_period_ms", p.sample_period_ms, 1, 100, "milliseconds");

@@ -272,8 +272,11 @@ fn joint_outside_fr3_limit_names_joint_and_limit() {
 #[test]
 fn heartbeat_timeout_below_three_periods() {
     let text = edited("heartbeat_timeout_ms = 1000", "heartbeat_timeout_ms = 200");
-    let e = only_error(&text);
-    assert_eq!(e.key, "supervisor.heartbeat_timeout_ms");
+    let errs = errors_of(&text);
+    // The planner's time budget must fit in half of it, too.
+    assert_eq!(errs.len(), 2, "{errs}");
+    assert!(error_for(&errs, "planner.selection_budget_ms").message.contains("at most half of supervisor.heartbeat_timeout_ms = 200"));
+    let e = error_for(&errs, "supervisor.heartbeat_timeout_ms").clone();
     assert_eq!(e.line, Some(line_of(&text, "heartbeat_timeout_ms = 200")));
     assert!(
         e.message
@@ -430,6 +433,7 @@ fn several_errors_are_all_reported_in_line_order() {
             "qos.frame.max_publishers",
             "supervisor.tick_ms",
             "supervisor.heartbeat_timeout_ms",
+            "planner.selection_budget_ms",
             "process[1].name",
         ],
         "{errs}"
@@ -446,7 +450,7 @@ fn several_errors_are_all_reported_in_line_order() {
     );
     // Display: one error per line.
     let shown = errs.to_string();
-    assert_eq!(shown.lines().count(), 6, "{shown}");
+    assert_eq!(shown.lines().count(), 7, "{shown}");
     assert!(shown.lines().all(|l| l.starts_with("rt_config/cell.toml:")));
 }
 

@@ -8,6 +8,8 @@
 //! so the hand is the grasp frame turned -pi/2 about z; the hand is symmetric, so
 //! the grasp turned +pi/2 is the same grasp and is tried as well.
 
+use std::time::{Duration, Instant};
+
 use cell_config::PlannerConfig;
 use cell_contract::{ArmId, GraspCandidate};
 use collision_world::{ClothContact, Collision, CollisionWorld};
@@ -36,6 +38,8 @@ pub enum CandidateRejection {
     GraspInCollision(Collision),
     ApproachInCollision { offset_m: f64, collision: Collision },
     NoMotion(PlanError),
+    /// The selection's time budget was spent before this candidate's turn.
+    NotConsidered,
 }
 
 impl std::fmt::Display for CandidateRejection {
@@ -51,6 +55,7 @@ impl std::fmt::Display for CandidateRejection {
             GraspInCollision(c) => write!(f, "grasp pose in collision: {c}"),
             ApproachInCollision { offset_m, collision } => write!(f, "approach pose {offset_m} m back in collision: {collision}"),
             NoMotion(e) => write!(f, "no motion: {e}"),
+            NotConsidered => write!(f, "not considered: the selection's time budget was spent"),
         }
     }
 }
@@ -168,16 +173,22 @@ pub fn evaluate_candidate(
 /// cloth from, then to the grasp with the hand allowed in the cloth. The approach
 /// poses between were checked by [`evaluate_candidate`]; the motion does not stop
 /// at them.
-pub fn plan_grasp(world: &CollisionWorld, settings: &PlannerConfig, goal: &GraspGoal, q_actual: &Joints) -> Result<MotionPlan, PlanError> {
+pub fn plan_grasp(
+    world: &CollisionWorld,
+    settings: &PlannerConfig,
+    goal: &GraspGoal,
+    q_actual: &Joints,
+    deadline: Option<Instant>,
+) -> Result<MotionPlan, PlanError> {
     let Some(((_, first), rest)) = goal.approach.split_first() else {
-        return plan_through(world, ArmId::Right, q_actual, &goal.q_grasp, &[], settings);
+        return plan_through(world, ArmId::Right, q_actual, &goal.q_grasp, &[], settings, deadline);
     };
     let mut legs: Vec<(Joints, ClothContact)> = Vec::new();
     if let Some((_, q)) = rest.iter().rev().find(|(offset, _)| *offset >= settings.hand_in_cloth_m) {
         legs.push((*q, ClothContact::Forbidden));
     }
     legs.push((goal.q_grasp, ClothContact::HandAllowed));
-    plan_through(world, ArmId::Right, q_actual, first, &legs, settings)
+    plan_through(world, ArmId::Right, q_actual, first, &legs, settings, deadline)
 }
 
 /// `world` with the planner's clearance margin added to the padding: the world the
@@ -192,12 +203,17 @@ pub fn select_grasp(world: &CollisionWorld, settings: &PlannerConfig, candidates
     let mut verdicts = Vec::with_capacity(candidates.len());
     let mut in_reach = 0;
     let checked = planning_world(world, settings);
+    let deadline = Instant::now() + Duration::from_millis(settings.selection_budget_ms);
     for (index, c) in candidates.iter().enumerate() {
         let pose = transform_to_isometry(&c.world_from_grasp.column_major);
-        let outcome = evaluate_candidate(&checked, settings, &pose, q_actual).and_then(|goal| {
-            plan_grasp(world, settings, &goal, q_actual).map(|plan| (goal, plan)).map_err(CandidateRejection::NoMotion)
-        });
-        if !matches!(outcome, Err(CandidateRejection::OutOfReach { .. } | CandidateRejection::NotFinite)) {
+        let outcome = if Instant::now() >= deadline {
+            Err(CandidateRejection::NotConsidered)
+        } else {
+            evaluate_candidate(&checked, settings, &pose, q_actual).and_then(|goal| {
+                plan_grasp(world, settings, &goal, q_actual, Some(deadline)).map(|plan| (goal, plan)).map_err(CandidateRejection::NoMotion)
+            })
+        };
+        if !matches!(outcome, Err(CandidateRejection::OutOfReach { .. } | CandidateRejection::NotFinite | CandidateRejection::NotConsidered)) {
             in_reach += 1;
         }
         match outcome {

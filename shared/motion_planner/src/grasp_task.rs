@@ -9,13 +9,15 @@
 //!        |                                        \--fail--> Finished(Err)
 //! ```
 
+use std::time::{Duration, Instant};
+
 use cell_config::{HoldingConfig, PlannerConfig};
 use cell_contract::{arm_faults, ArmId, ArmState, GraspCandidates, TrajectoryPoint};
 use collision_world::{ClothObstacle, CollisionWorld};
 
 use crate::grasp_selection::select_grasp;
 use crate::holding_sequence::{HoldingAction, HoldingSequence, HoldingStep};
-use crate::plan_motion;
+use crate::plan_through;
 
 /// What the process must do after an event.
 #[derive(Debug, Clone, PartialEq)]
@@ -137,7 +139,8 @@ impl GraspTask {
                 // Slowly: the cloth hangs from it.
                 let settings = PlannerConfig { limit_fraction: self.settings.holding_limit_fraction, ..self.settings.clone() };
                 let q_left = *world.arm_configuration(ArmId::Left);
-                match plan_motion(&w, ArmId::Left, &q_left, &q, &settings) {
+                let deadline = Instant::now() + Duration::from_millis(settings.selection_budget_ms);
+                match plan_through(&w, ArmId::Left, &q_left, &q, &[], &settings, Some(deadline)) {
                     Ok(plan) => {
                         let id = self.take_id();
                         out.push(TaskOutput::Trajectory { arm: ArmId::Left, id, points: plan.points });

@@ -2,6 +2,8 @@
 //! grasp) the straight approach legs, timed within the FR3 limits.
 
 use cell_config::PlannerConfig;
+use std::time::Instant;
+
 use arm_safety::TrajectoryCheck;
 use cell_contract::{ArmId, TrajectoryPoint};
 use collision_world::{ClothContact, Collision, CollisionWorld};
@@ -64,11 +66,12 @@ pub fn plan_motion(
     to: &Joints,
     settings: &PlannerConfig,
 ) -> Result<MotionPlan, PlanError> {
-    plan_through(world, arm, from, to, &[], settings)
+    plan_through(world, arm, from, to, &[], settings, None)
 }
 
 /// A free motion `from` → `to`, then straight legs through `approach` (each
-/// configuration with what it may touch; a leg may touch what its end may).
+/// configuration with what it may touch; a leg may touch what its end may); the
+/// search gives up at `deadline`.
 pub fn plan_through(
     world: &CollisionWorld,
     arm: ArmId,
@@ -76,6 +79,7 @@ pub fn plan_through(
     to: &Joints,
     approach: &[(Joints, ClothContact)],
     settings: &PlannerConfig,
+    deadline: Option<Instant>,
 ) -> Result<MotionPlan, PlanError> {
     let checker = MotionChecker::new(world, arm, settings.clearance_margin_m);
     checker.check(from, ClothContact::Forbidden).map_err(PlanError::StartInCollision)?;
@@ -86,7 +90,7 @@ pub fn plan_through(
         previous = *q;
     }
     let mut rng = SplitMix64::new(settings.seed);
-    let params = RrtParams { step_rad: settings.rrt_step_rad, max_samples: settings.rrt_max_samples };
+    let params = RrtParams { step_rad: settings.rrt_step_rad, max_samples: settings.rrt_max_samples, deadline };
     let raw = rrt_connect(from, to, &checker, &params, &mut rng).map_err(PlanError::NoPath)?;
     let mut waypoints = shortcut(&raw, &checker, settings.shortcut_attempts, &mut rng);
     let mut edge_contacts = vec![ClothContact::Forbidden; waypoints.len() - 1];

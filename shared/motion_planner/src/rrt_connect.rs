@@ -2,6 +2,8 @@
 //! from the start and one from the goal, each extended toward random samples and
 //! greedily toward the other tree's newest node until they meet.
 
+use std::time::Instant;
+
 use collision_world::ClothContact;
 use fr3_model::limits::{Q_LOWER, Q_UPPER};
 use fr3_model::Joints;
@@ -18,12 +20,16 @@ pub struct RrtParams {
     /// Largest joint step (any joint) of one extension, radians.
     pub step_rad: f64,
     pub max_samples: u32,
+    /// Gives up when this instant has passed (checked every sample).
+    pub deadline: Option<Instant>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum RrtFailure {
     /// Not found within `max_samples`; tree sizes given.
     Exhausted { samples: u32, start_tree: usize, goal_tree: usize },
+    /// The deadline passed after `samples` samples.
+    OutOfTime { samples: u32 },
 }
 
 impl std::fmt::Display for RrtFailure {
@@ -33,6 +39,7 @@ impl std::fmt::Display for RrtFailure {
                 f,
                 "RRT-Connect found no path in {samples} samples (trees of {start_tree} and {goal_tree} configurations)"
             ),
+            RrtFailure::OutOfTime { samples } => write!(f, "RRT-Connect ran out of time after {samples} samples"),
         }
     }
 }
@@ -121,7 +128,10 @@ pub fn rrt_connect(
     let mut a = Tree::new(*start);
     let mut b = Tree::new(*goal);
     let mut a_is_start = true;
-    for _ in 0..params.max_samples {
+    for k in 0..params.max_samples {
+        if params.deadline.is_some_and(|d| Instant::now() >= d) {
+            return Err(RrtFailure::OutOfTime { samples: k });
+        }
         let sample = rng.joints(&lo, &hi);
         if let Extension::Advanced(i) | Extension::Reached(i) = a.extend(&sample, params, checker) {
             let newest = a.nodes[i];

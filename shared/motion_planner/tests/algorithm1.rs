@@ -122,3 +122,22 @@ fn fresh_candidates_after_moving_the_holding_arm_are_used() {
     assert_eq!(attempt.result.unwrap().0, 0);
     assert_eq!(attempt.steps.iter().map(|(s, _)| *s).collect::<Vec<_>>(), vec![HoldingStep::Default, HoldingStep::Near]);
 }
+
+#[test]
+fn a_spent_time_budget_ends_the_search_and_drops_the_rest_as_not_considered() {
+    let cfg = config();
+    // Millimetre steps and a million samples: unbounded, the first search would run
+    // for seconds.
+    let settings = cell_config::PlannerConfig { rrt_step_rad: 0.001, rrt_max_samples: 1_000_000, selection_budget_ms: 20, ..cfg.planner.clone() };
+    let grasps = standard_grasps();
+    let list: Vec<_> = grasps.iter().take(4).enumerate().map(|(i, g)| candidate(g, 0.9 - 0.1 * i as f64)).collect();
+    let selection = motion_planner::select_grasp(&scene_world(&cfg), &settings, &list, &Q_BEHIND_SHEET);
+    assert!(selection.chosen.is_none());
+    match &selection.verdicts[0].outcome {
+        Err(CandidateRejection::NoMotion(motion_planner::PlanError::NoPath(e))) => assert!(e.to_string().contains("ran out of time"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(selection.verdicts[1..].iter().all(|v| v.outcome == Err(CandidateRejection::NotConsidered)), "{:?}", selection.verdicts);
+    // Candidates not considered do not count as in reach.
+    assert_eq!(selection.in_reach, 1);
+}

@@ -46,7 +46,7 @@ fn standard_grasps_plan_collision_free_and_pass_the_torque_loop_check() {
     let mut planned = 0;
     for (i, grasp) in standard_grasps().iter().enumerate() {
         let Ok(goal) = evaluate_candidate(&world, &settings, grasp, &Q_BEHIND_SHEET) else { continue };
-        let plan = match plan_grasp(&world, &settings, &goal, &Q_BEHIND_SHEET) {
+        let plan = match plan_grasp(&world, &settings, &goal, &Q_BEHIND_SHEET, None) {
             Ok(p) => p,
             Err(e) => {
                 eprintln!("grasp {i}: {e}");
@@ -83,8 +83,8 @@ fn the_same_seed_plans_the_same_path_and_a_blocked_goal_is_reported() {
     let world = scene_world(&cfg);
     let settings = cfg.planner.clone();
     let goal = evaluate_candidate(&world, &settings, &standard_grasps()[3], &Q_BEHIND_SHEET).unwrap();
-    let a = plan_grasp(&world, &settings, &goal, &Q_BEHIND_SHEET).unwrap();
-    let b = plan_grasp(&world, &settings, &goal, &Q_BEHIND_SHEET).unwrap();
+    let a = plan_grasp(&world, &settings, &goal, &Q_BEHIND_SHEET, None).unwrap();
+    let b = plan_grasp(&world, &settings, &goal, &Q_BEHIND_SHEET, None).unwrap();
     assert_eq!(a.waypoints, b.waypoints);
 
     // A goal with the hand in the table.
@@ -95,7 +95,7 @@ fn the_same_seed_plans_the_same_path_and_a_blocked_goal_is_reported() {
     }
     // Too few samples to get around the sheet.
     let few = PlannerConfig { rrt_max_samples: 10, ..settings.clone() };
-    match plan_grasp(&world, &few, &goal, &Q_BEHIND_SHEET) {
+    match plan_grasp(&world, &few, &goal, &Q_BEHIND_SHEET, None) {
         Err(PlanError::NoPath(e)) => assert!(e.to_string().contains("10 samples"), "{e}"),
         other => panic!("{other:?}"),
     }

@@ -25,6 +25,10 @@ pub struct PlannerConfig {
     pub rrt_step_rad: f64,
     /// RRT-Connect gives up after this many samples.
     pub rrt_max_samples: u32,
+    /// Milliseconds one grasp selection (all candidates of a list, their plans
+    /// included) or one holding-arm plan may take; candidates left when it is spent
+    /// are dropped as not considered. Keeps the planner's heartbeats flowing.
+    pub selection_budget_ms: u64,
     /// Shortcutting attempts on the found path.
     pub shortcut_attempts: u32,
     /// Seed of the planner's random samples (the same seed plans the same path).
