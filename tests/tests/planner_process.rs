@@ -32,7 +32,8 @@ fn publish_until(cell: &str, poses: &[Isometry3<f64>], limit: Duration, mut done
     let start = Instant::now();
     let mut frame = 1;
     while !done() {
-        let mut list = GraspCandidates::new(MessageHeader::now(frame), frame);
+        let header = MessageHeader::now(frame);
+        let mut list = GraspCandidates::new(header, frame, header.stamp_monotonic_ns);
         for (i, p) in poses.iter().enumerate() {
             list.push(candidate(p, 0.9 - 0.1 * i as f64));
         }
@@ -101,4 +102,36 @@ fn with_nothing_feasible_the_holding_arm_tries_q_near_and_q_far_then_the_planner
     assert!(near(&end.q, &cfg.holding.q_far) && end.fault_flags == 0);
     // The grasping arm never moved.
     assert!(right.snapshot().iter().all(|s| s.trajectory_id == 0));
+}
+
+#[test]
+fn the_shipped_cell_executes_a_replayed_annotated_grasp() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // The whole shipped graph: replay camera (synthetic depth: the planner plans
+    // without the cloth), inference, planner, both torque loops.
+    let mut cell = RunningCell::start(&unique_cell("planner-dataset"), &[]);
+    cell.wait_all_running(Duration::from_secs(30));
+    let right = ArmWatch::start(&cell.name, ArmId::Right);
+    let dataset = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/icra2024");
+    let mut tool = std::process::Command::new(cell_system_tests::bin("cell"))
+        .args(["candidates", "--name", &cell.name, "--dataset", &dataset.display().to_string(), "--count", "100"])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let end = right.wait_until(Duration::from_secs(30), "a grasp motion completed", |s| s.completed_trajectory_id != 0 && s.mode == ArmMode::Holding as u32);
+    let _ = tool.kill();
+    let _ = tool.wait();
+    assert_eq!(end.fault_flags, 0);
+    // At one of the samples' annotated grasps (the first feasible one), deepened.
+    let cfg = cell_config::load_embedded_default().unwrap().config;
+    let tcp = cfg.arms.right.base.to_isometry() * motion_planner::grasp_selection::transform_to_isometry(&end.base_from_tcp.column_major);
+    let nearest = (0..10)
+        .filter_map(|i| icra_dataset::read_grasp(&dataset.join(format!("sample_{i:06}/grasp"))).ok())
+        .map(|g| {
+            let pose = g.pose_in_world.to_isometry();
+            let target = pose.translation.vector + pose.rotation * Vector3::new(0.0, 0.0, cfg.planner.grasp_depth_m);
+            (tcp.translation.vector - target).norm()
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest < 0.005, "TCP {nearest:.4} m from the nearest annotated grasp");
 }

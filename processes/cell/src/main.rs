@@ -1,6 +1,7 @@
 //! `cell`: runs and inspects a cloth-unfolding cell.
 
 mod arm;
+mod candidates;
 mod dataset;
 mod ik;
 mod down;
@@ -76,6 +77,21 @@ enum Command {
         /// Add the benchmark scene's hanging sheet (40 x 55 cm) as the cloth.
         #[arg(long)]
         sheet: bool,
+    },
+    /// Publish the annotated grasps of ICRA-format samples as grasp candidates (as
+    /// the inference process would), for the planner to run Algorithm 1 on.
+    Candidates {
+        #[arg(long, default_value = cell_contract::DEFAULT_CELL_NAME)]
+        name: String,
+        /// Dataset directory (sample_NNNNNN/ folders) or one sample.
+        #[arg(long)]
+        dataset: PathBuf,
+        /// Milliseconds between two lists.
+        #[arg(long, default_value_t = 300)]
+        period_ms: u64,
+        /// Stop after this many lists (default: until Ctrl-C).
+        #[arg(long)]
+        count: Option<u64>,
     },
     /// ICRA 2024 dataset tools.
     Dataset {
@@ -176,6 +192,7 @@ fn main() -> ExitCode {
         Command::Status { name, json } => status::run(&name, json),
         Command::Arm { process, command } => run_arm(&process, command),
         Command::Ik => ik::run(),
+        Command::Candidates { name, dataset, period_ms, count } => candidates::run(&name, &dataset, std::time::Duration::from_millis(period_ms), count),
         Command::Plan { process, arm, from, to_pose, sheet } => run_plan(&process, arm, from, to_pose, sheet),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
         Command::Dataset { command: DatasetCommand::Check { root, json } } => dataset::check(&root, json),

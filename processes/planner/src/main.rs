@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use cell_contract::{clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, HealthEvent, JointTrajectory, MessageHeader};
+use cell_contract::{clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, DepthSource, HealthEvent, JointTrajectory, MessageHeader};
 use cell_ipc::{drain_frames, ArmCommandPublisher, CellNode, HealthCounters, HealthReporter, TrajectoryPublisher};
 use cell_process::{systemd, ProcessArgs};
 use clap::Parser;
@@ -59,6 +59,7 @@ fn run(args: Args) -> anyhow::Result<()> {
     let mut trajectory = JointTrajectory::new_boxed();
     let mut latest: [Option<ArmState>; 2] = [None, None];
     let mut depth: Option<DepthSnapshot> = None;
+    let mut warned_synthetic = false;
     let mut sequence = 0u64;
     let mut next_heartbeat = Instant::now();
     systemd::ready();
@@ -74,6 +75,17 @@ fn run(args: Args) -> anyhow::Result<()> {
             let drained = drain_frames(
                 frames,
                 |frame| {
+                    // A synthetic plane (a replayed sample without a depth map) is no
+                    // cloth: as an obstacle it would be a wall through the grasp point.
+                    if DepthSource::from_raw(frame.header.depth_source) != Some(DepthSource::Measured) {
+                        if !warned_synthetic {
+                            tracing::warn!(sequence = frame.header.header.sequence, "frame depth is synthetic: planning without the cloth until measured depth arrives");
+                            warned_synthetic = true;
+                        }
+                        depth = None;
+                        return;
+                    }
+                    warned_synthetic = false;
                     let world_from_camera = transform_to_isometry(&frame.header.world_from_camera.column_major);
                     depth = Some(DepthSnapshot::from_frame(frame, world_from_camera, cloth_config.pixel_stride as usize));
                 },
@@ -107,7 +119,7 @@ fn run(args: Args) -> anyhow::Result<()> {
             outputs.extend(task.on_candidates(&world, list));
         }
         if let (Some(left), Some(right)) = (&latest[0], &latest[1]) {
-            outputs.extend(task.on_arm_states(left, right, depth.as_ref().map(|d| d.frame_sequence)));
+            outputs.extend(task.on_arm_states(left, right, clock::monotonic_ns()));
         }
         for output in outputs {
             match output {

@@ -46,7 +46,11 @@ impl GraspCandidate {
 #[repr(C)]
 pub struct GraspCandidates {
     pub header: MessageHeader,
+    /// The camera frame the candidates were detected in: its sequence and its
+    /// header stamp (CLOCK_MONOTONIC ns), so a consumer can tell candidates seen
+    /// before a motion from those seen after it, whatever the detection took.
     pub frame_sequence: u64,
+    pub frame_stamp_monotonic_ns: u64,
     /// Number of valid entries, sorted by descending confidence.
     pub count: u32,
     _reserved: u32,
@@ -54,10 +58,11 @@ pub struct GraspCandidates {
 }
 
 impl GraspCandidates {
-    pub fn new(header: MessageHeader, frame_sequence: u64) -> Self {
+    pub fn new(header: MessageHeader, frame_sequence: u64, frame_stamp_monotonic_ns: u64) -> Self {
         Self {
             header,
             frame_sequence,
+            frame_stamp_monotonic_ns,
             count: 0,
             _reserved: 0,
             candidates: [GraspCandidate::default(); MAX_GRASP_CANDIDATES],
@@ -117,7 +122,7 @@ mod tests {
 
     #[test]
     fn push_stops_at_capacity_and_validate_checks_order() {
-        let mut list = GraspCandidates::new(MessageHeader::new(0, 0), 0);
+        let mut list = GraspCandidates::new(MessageHeader::new(0, 0), 0, 0);
         for i in 0..MAX_GRASP_CANDIDATES + 3 {
             let c = GraspCandidate::new([1.0, 2.0], 1.0 / (i + 1) as f64, Transform::IDENTITY, Transform::IDENTITY, true);
             assert_eq!(list.push(c), i < MAX_GRASP_CANDIDATES);

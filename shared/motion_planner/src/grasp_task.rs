@@ -30,8 +30,9 @@ pub enum TaskOutput {
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum TaskState {
-    /// Waiting for candidates from a frame newer than `after_frame`.
-    AwaitingCandidates { step: HoldingStep, after_frame: Option<u64> },
+    /// Waiting for candidates from a frame taken after `after_ns` (CLOCK_MONOTONIC):
+    /// after the holding arm's last move ended.
+    AwaitingCandidates { step: HoldingStep, after_ns: Option<u64> },
     MovingHoldingArm { step: HoldingStep, id: u64 },
     ExecutingGrasp { candidate: usize, id: u64 },
     /// The attempt ended: the chosen candidate's index, or why it failed.
@@ -55,7 +56,7 @@ impl GraspTask {
         Self {
             settings,
             sequence: HoldingSequence::new(holding),
-            state: TaskState::AwaitingCandidates { step: HoldingStep::Default, after_frame: None },
+            state: TaskState::AwaitingCandidates { step: HoldingStep::Default, after_ns: None },
             next_id: first_trajectory_id,
             faults: [0; 2],
             reported_faults: [0; 2],
@@ -94,8 +95,8 @@ impl GraspTask {
     /// measured configurations, the cloth from the newest depth image.
     pub fn on_candidates(&mut self, world: &CollisionWorld, candidates: &GraspCandidates) -> Vec<TaskOutput> {
         let mut out = Vec::new();
-        let TaskState::AwaitingCandidates { step, after_frame } = self.state else { return out };
-        if after_frame.is_some_and(|f| candidates.frame_sequence <= f) {
+        let TaskState::AwaitingCandidates { step, after_ns } = self.state else { return out };
+        if after_ns.is_some_and(|t| candidates.frame_stamp_monotonic_ns <= t) {
             return out;
         }
         if self.faults != [0; 2] {
@@ -154,8 +155,8 @@ impl GraspTask {
         out
     }
 
-    /// The newest state of each arm, and the newest frame sequence seen.
-    pub fn on_arm_states(&mut self, left: &ArmState, right: &ArmState, newest_frame: Option<u64>) -> Vec<TaskOutput> {
+    /// The newest state of each arm, at CLOCK_MONOTONIC `now_ns`.
+    pub fn on_arm_states(&mut self, left: &ArmState, right: &ArmState, now_ns: u64) -> Vec<TaskOutput> {
         let mut out = Vec::new();
         self.faults = [left.fault_flags, right.fault_flags];
         if self.faults == [0; 2] {
@@ -168,7 +169,7 @@ impl GraspTask {
                     self.finish(Err(format!("the holding arm faulted moving to {}: {}", step.name(), faults.join(", "))), &mut out);
                 } else if left.completed_trajectory_id == id {
                     out.push(TaskOutput::Report { warning: false, message: format!("holding arm at {}; waiting for fresh candidates", step.name()) });
-                    self.state = TaskState::AwaitingCandidates { step, after_frame: Some(newest_frame.unwrap_or(0)) };
+                    self.state = TaskState::AwaitingCandidates { step, after_ns: Some(now_ns) };
                 }
             }
             TaskState::ExecutingGrasp { candidate, id } => {

@@ -17,8 +17,9 @@ fn world(cfg: &CellConfig, left: &[f64; 7]) -> CollisionWorld {
     w
 }
 
+/// Candidates from frame `frame`, taken at `frame` seconds.
 fn list(frame: u64, poses: &[nalgebra::Isometry3<f64>]) -> GraspCandidates {
-    let mut c = GraspCandidates::new(MessageHeader::new(frame, 0), frame);
+    let mut c = GraspCandidates::new(MessageHeader::new(frame, 0), frame, frame * 1_000_000_000);
     for (i, p) in poses.iter().enumerate() {
         c.push(candidate(p, 1.0 - i as f64 * 0.1));
     }
@@ -52,8 +53,8 @@ fn a_feasible_candidate_is_executed_and_completion_finishes_the_task() {
     assert_eq!((t[0].0, t[0].1), (ArmId::Right, 100));
     assert_eq!(task.moving_arm(), Some(ArmId::Right));
     // Still running: nothing happens.
-    assert!(task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), Some(6)).is_empty());
-    let done = task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 100, 0), Some(7));
+    assert!(task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), 6_000_000_000).is_empty());
+    let done = task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 100, 0), 7_000_000_000);
     assert_eq!(task.state(), &TaskState::Finished(Ok(0)));
     assert!(matches!(&done[0], TaskOutput::Report { warning: false, message } if message.contains("complete")));
     assert_eq!(task.moving_arm(), None);
@@ -72,13 +73,13 @@ fn infeasible_candidates_move_the_holding_arm_and_only_fresh_candidates_count() 
     assert_eq!(task.state(), &TaskState::MovingHoldingArm { step: HoldingStep::Near, id: 1 });
     // Candidates while the holding arm moves are ignored.
     assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(6, &[standard_grasps()[0]])).is_empty());
-    task.on_arm_states(&state(cfg.holding.q_near, 1, 0), &state(Q_BEHIND_SHEET, 0, 0), Some(12));
-    assert_eq!(task.state(), &TaskState::AwaitingCandidates { step: HoldingStep::Near, after_frame: Some(12) });
-    // A list from a frame taken before the move completed is stale.
+    task.on_arm_states(&state(cfg.holding.q_near, 1, 0), &state(Q_BEHIND_SHEET, 0, 0), 12_000_000_000);
+    assert_eq!(task.state(), &TaskState::AwaitingCandidates { step: HoldingStep::Near, after_ns: Some(12_000_000_000) });
+    // A list from a frame taken before the move completed is stale, however late it arrives.
     assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_near), &list(12, &[in_table])).is_empty());
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_near), &list(13, &[in_table]));
     assert_eq!(trajectories(&out)[0].0, ArmId::Left);
-    task.on_arm_states(&state(cfg.holding.q_far, 2, 0), &state(Q_BEHIND_SHEET, 0, 0), Some(20));
+    task.on_arm_states(&state(cfg.holding.q_far, 2, 0), &state(Q_BEHIND_SHEET, 0, 0), 20_000_000_000);
     task.on_candidates(&world(&cfg, &cfg.holding.q_far), &list(21, &[in_table]));
     match task.state() {
         TaskState::Finished(Err(e)) => assert!(e.contains("q_default, q_near or q_far"), "{e}"),
@@ -97,7 +98,7 @@ fn nothing_in_reach_fails_at_once_and_a_fault_ends_the_attempt() {
 
     let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
     task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]));
-    let out = task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::TRACKING_ERROR), None);
+    let out = task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::TRACKING_ERROR), 0);
     assert!(matches!(&out[0], TaskOutput::Report { warning: true, .. }));
     assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("tracking")), "{:?}", task.state());
 }
@@ -106,14 +107,14 @@ fn nothing_in_reach_fails_at_once_and_a_fault_ends_the_attempt() {
 fn candidates_wait_while_an_arm_has_latched_faults() {
     let cfg = config();
     let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
-    task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::COMMAND_TIMEOUT), None);
+    task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::COMMAND_TIMEOUT), 0);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]));
     assert!(trajectories(&out).is_empty());
     assert!(matches!(&out[0], TaskOutput::Report { warning: true, message } if message.contains("command_timeout")), "{out:?}");
     // Reported once, not for every list.
     assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(2, &[standard_grasps()[0]])).is_empty());
     // Cleared: the next list is planned.
-    task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), None);
+    task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), 0);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(3, &[standard_grasps()[0]]));
     assert_eq!(trajectories(&out).len(), 1);
 }
