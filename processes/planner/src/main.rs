@@ -8,7 +8,9 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use cell_contract::{clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, DepthSource, HealthEvent, JointTrajectory, MessageHeader};
+use cell_contract::{
+    clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, DepthSource, GraspCandidates, HealthEvent, JointTrajectory, MessageHeader,
+};
 use cell_ipc::{drain_frames, ArmCommandPublisher, CellNode, HealthCounters, HealthReporter, TrajectoryPublisher};
 use cell_process::{systemd, ProcessArgs};
 use clap::Parser;
@@ -20,6 +22,8 @@ use motion_planner::{GraspTask, TaskOutput};
 /// Period of the planner's loop: arm states, candidates, keepalives (well inside
 /// the torque loop's command timeout).
 const TICK: Duration = Duration::from_millis(10);
+/// Arm states older than this are no basis for a plan (the torque loops publish at 1 kHz).
+const ARM_STATE_MAX_AGE_NS: u64 = 100_000_000;
 
 #[derive(Parser)]
 #[command(about = "Turns grasp candidates into the grasping arm's motion (Algorithm 1)")]
@@ -96,27 +100,37 @@ fn run(args: Args) -> anyhow::Result<()> {
             }
         }
         let mut outputs = Vec::new();
+        // Only the newest valid list counts: a selection takes up to the time budget,
+        // and older lists would only delay the heartbeats.
+        let mut newest: Option<GraspCandidates> = None;
         while let Some(sample) = candidates.receive().context("receiving candidates")? {
             let list = sample.payload();
             counters.received += 1;
             counters.last_sequence = list.frame_sequence;
-            if let Err(e) = list.validate() {
-                counters.rejected += 1;
-                tracing::warn!("candidates rejected: {e}");
-                continue;
+            match list.validate() {
+                Ok(()) => newest = Some(*list),
+                Err(e) => {
+                    counters.rejected += 1;
+                    tracing::warn!("candidates rejected: {e}");
+                }
             }
-            let (Some(left), Some(right)) = (latest[0], latest[1]) else {
-                tracing::warn!("candidates before both arm states: skipped");
-                continue;
-            };
-            let mut world = base_world.clone();
-            world.set_arm_configuration(ArmId::Left, &left.q);
-            world.set_arm_configuration(ArmId::Right, &right.q);
-            if let Some(d) = &depth {
-                let cloth = cloth_from_depth(&d.image(), &cloth_config, &[world.posed_arm(ArmId::Left), world.posed_arm(ArmId::Right)]);
-                world.set_cloth(cloth);
+        }
+        if let Some(list) = newest {
+            let now = clock::monotonic_ns();
+            let fresh = |s: &Option<ArmState>| s.filter(|s| s.header.age_ns(now) <= ARM_STATE_MAX_AGE_NS);
+            match (fresh(&latest[0]), fresh(&latest[1])) {
+                (Some(left), Some(right)) => {
+                    let mut world = base_world.clone();
+                    world.set_arm_configuration(ArmId::Left, &left.q);
+                    world.set_arm_configuration(ArmId::Right, &right.q);
+                    if let Some(d) = &depth {
+                        let cloth = cloth_from_depth(&d.image(), &cloth_config, &[world.posed_arm(ArmId::Left), world.posed_arm(ArmId::Right)]);
+                        world.set_cloth(cloth);
+                    }
+                    outputs.extend(task.on_candidates(&world, &list));
+                }
+                _ => tracing::warn!("candidates skipped: no fresh state of both arms (a torque loop down?)"),
             }
-            outputs.extend(task.on_candidates(&world, list));
         }
         if let (Some(left), Some(right)) = (&latest[0], &latest[1]) {
             outputs.extend(task.on_arm_states(left, right, clock::monotonic_ns()));
