@@ -135,3 +135,46 @@ fn the_shipped_cell_executes_a_replayed_annotated_grasp() {
         .fold(f64::INFINITY, f64::min);
     assert!(nearest < 0.005, "TCP {nearest:.4} m from the nearest annotated grasp");
 }
+
+#[test]
+fn killing_the_planner_mid_grasp_stops_the_arm_and_the_restarted_planner_finishes_after_a_clear() {
+    use cell_contract::{arm_faults, ProcessRunState};
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (mut cell, _cfg, dir) = start_cell("planner-kill");
+    let config = dir.path().join("cell.toml").display().to_string();
+    let right = ArmWatch::start(&cell.name, ArmId::Right);
+    let grasp = standard_grasps()[7];
+    let name = cell.name.clone();
+    let planner_pid = |cell: &mut RunningCell| {
+        cell.status().and_then(|s| s.as_slice().iter().find(|p| p.name.as_str() == "planner" && p.state == ProcessRunState::Running as u32).map(|p| p.pid))
+    };
+    let first = planner_pid(&mut cell).expect("planner running");
+    // Start the grasp, then kill -9 the planner once the arm is under way.
+    publish_until(&name, &[grasp], Duration::from_secs(20), || right.latest().is_some_and(|s| s.mode == ArmMode::Tracking as u32));
+    std::thread::sleep(Duration::from_millis(300));
+    unsafe { libc::kill(first as i32, libc::SIGKILL) };
+    // No more planner keepalives: the arm stops within the command timeout and holds.
+    let stopped = right.wait_until(Duration::from_secs(3), "controlled stop", |s| s.fault_flags & arm_faults::COMMAND_TIMEOUT != 0 && s.dq.iter().all(|v| v.abs() < 0.01));
+    assert_eq!(stopped.completed_trajectory_id, 0, "the grasp must not have finished");
+    // The supervisor restarts the planner; with the fault latched it plans nothing.
+    let (_, restarted_after) = cell.wait_for(Duration::from_secs(10), |s| {
+        s.as_slice().iter().any(|p| p.name.as_str() == "planner" && p.pid != first && p.pid != 0 && p.state == ProcessRunState::Running as u32)
+    });
+    println!("planner restarted after {restarted_after:?}");
+    let mut reported = None;
+    publish_until(&name, &[grasp], Duration::from_secs(10), || {
+        reported = reported.take().or_else(|| {
+            cell.status().and_then(|s| s.as_slice().iter().find(|p| p.name.as_str() == "planner" && p.detail.as_str().contains("faults are cleared")).map(|p| p.detail.as_str().to_owned()))
+        });
+        reported.is_some()
+    });
+    assert!(reported.unwrap().contains("command_timeout"));
+    assert!(right.latest().unwrap().trajectory_id == 0, "nothing runs while the fault is latched");
+    // Cleared by the operator: the next candidates are planned from where the arm stopped.
+    let clear = std::process::Command::new(cell_system_tests::bin("cell")).args(["arm", "--name", &name, "--config", &config, "clear", "--arm", "right"]).output().unwrap();
+    assert!(clear.status.success(), "{}", String::from_utf8_lossy(&clear.stderr));
+    publish_until(&name, &[grasp], Duration::from_secs(30), || {
+        right.latest().is_some_and(|s| s.completed_trajectory_id != 0 && s.mode == ArmMode::Holding as u32)
+    });
+    assert_eq!(right.latest().unwrap().fault_flags, 0);
+}
