@@ -7,6 +7,7 @@ use fr3_model::Joints;
 use nalgebra::Isometry3;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::{Pose, Vector as PVec};
+use parry3d::query::details::closest_points_segment_segment_with_locations_nD;
 use parry3d::query::intersection_test;
 use parry3d::shape::{Capsule, Cuboid, Shape};
 
@@ -58,6 +59,16 @@ pub enum ClothContact {
 /// An unsupported shape pair counts as a contact: the checker never guesses "free".
 fn intersects(pa: &Pose, a: &dyn Shape, pb: &Pose, b: &dyn Shape) -> bool {
     intersection_test(pa, a, pb, b).map_or(true, |r| r.intersecting)
+}
+
+/// Two capsules (world coordinates) overlap: their segments' closest points, by
+/// parry's closed form, are nearer than the radii. The generic dispatch runs GJK
+/// for this pair, several times slower, and arm-arm and self pairs are most checks.
+fn capsules_overlap(a: &Capsule, b: &Capsule) -> bool {
+    let (la, lb) = closest_points_segment_segment_with_locations_nD((&a.segment.a, &a.segment.b), (&b.segment.a, &b.segment.b));
+    let (pa, pb) = (a.segment.point_at(&la), b.segment.point_at(&lb));
+    let r = a.radius + b.radius;
+    (pa - pb).length_squared() <= r * r
 }
 
 #[derive(Debug, Clone)]
@@ -175,7 +186,7 @@ impl CollisionWorld {
         // itself in a quarter of all poses.
         let unpadded = |c: &Capsule| Capsule { segment: c.segment, radius: c.radius - self.padding_m as f32 };
         for (i, j) in self_collision_pairs() {
-            if posed.aabbs[i].intersects(&posed.aabbs[j]) && hits(&unpadded(&posed.capsules[i]), &unpadded(&posed.capsules[j])) {
+            if posed.aabbs[i].intersects(&posed.aabbs[j]) && capsules_overlap(&unpadded(&posed.capsules[i]), &unpadded(&posed.capsules[j])) {
                 return Err(Collision { part: PosedArm::part_of(i), with: Obstacle::SelfPart(PosedArm::part_of(j)) });
             }
         }
@@ -184,7 +195,7 @@ impl CollisionWorld {
             let (capsule, aabb) = (&posed.capsules[i], &posed.aabbs[i]);
             if aabb.intersects(&other.aabb) {
                 for j in 0..CAPSULE_COUNT {
-                    if aabb.intersects(&other.aabbs[j]) && hits(capsule, &other.capsules[j]) {
+                    if aabb.intersects(&other.aabbs[j]) && capsules_overlap(capsule, &other.capsules[j]) {
                         return Err(Collision { part, with: Obstacle::OtherArm(PosedArm::part_of(j)) });
                     }
                 }
@@ -205,5 +216,32 @@ impl CollisionWorld {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_capsule_overlap_agrees_with_parry_gjk() {
+        let mut rng = seeded_rng::SplitMix64::new(4);
+        let mut point = || PVec::new(rng.uniform(-0.3, 0.3) as f32, rng.uniform(-0.3, 0.3) as f32, rng.uniform(-0.3, 0.3) as f32);
+        let (mut overlapping, mut disagreements) = (0, 0);
+        for k in 0..20_000 {
+            let a = Capsule::new(point(), point(), 0.02 + (k % 7) as f32 * 0.01);
+            let b = Capsule::new(point(), point(), 0.03);
+            let gjk = intersects(&Pose::IDENTITY, &a, &Pose::IDENTITY, &b);
+            let closed = capsules_overlap(&a, &b);
+            overlapping += usize::from(closed);
+            if gjk != closed {
+                // Only at grazing contact, within GJK's f32 tolerance (a few tenths of a millimetre; the padding is centimetres).
+                let (la, lb) = closest_points_segment_segment_with_locations_nD((&a.segment.a, &a.segment.b), (&b.segment.a, &b.segment.b));
+                let gap = (a.segment.point_at(&la) - b.segment.point_at(&lb)).length() - a.radius - b.radius;
+                assert!(gap.abs() < 5e-4, "disagreement {gap} m from contact");
+                disagreements += 1;
+            }
+        }
+        assert!(overlapping > 2000 && disagreements < 10, "{overlapping} overlapping, {disagreements} grazing disagreements");
     }
 }
