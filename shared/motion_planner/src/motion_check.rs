@@ -36,10 +36,6 @@ impl MotionChecker {
         }
     }
 
-    pub fn world(&self) -> &CollisionWorld {
-        &self.world
-    }
-
     /// Configurations checked so far.
     pub fn checks(&self) -> u64 {
         self.checks.get()

@@ -48,8 +48,3 @@ pub fn shortcut(path: &[Joints], checker: &MotionChecker, attempts: u32, rng: &m
     }
     out
 }
-
-/// Length in joint space (sum of Euclidean edge lengths).
-pub fn path_length(path: &[Joints]) -> f64 {
-    path.windows(2).map(|w| (0..7).map(|j| (w[1][j] - w[0][j]).powi(2)).sum::<f64>().sqrt()).sum()
-}
