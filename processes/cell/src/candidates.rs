@@ -9,16 +9,10 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::Context;
-use cell_contract::{GraspCandidate, GraspCandidates, MessageHeader, Transform, MAX_GRASP_CANDIDATES};
+use cell_contract::{GraspCandidate, GraspCandidates, MessageHeader, MAX_GRASP_CANDIDATES};
 use cell_ipc::CellNode;
 use iceoryx2_bb_posix::signal::SignalHandler;
-use nalgebra::Isometry3;
-
-fn transform(iso: &Isometry3<f64>) -> Transform {
-    let mut column_major = [0.0; 16];
-    column_major.copy_from_slice(iso.to_homogeneous().as_slice());
-    Transform { column_major }
-}
+use motion_planner::transform_conversion::isometry_to_transform;
 
 /// The annotated grasps under `root`, as candidates (at most 64).
 pub fn dataset_candidates(root: &Path) -> anyhow::Result<Vec<GraspCandidate>> {
@@ -32,7 +26,7 @@ pub fn dataset_candidates(root: &Path) -> anyhow::Result<Vec<GraspCandidate>> {
         let world_from_grasp = grasp.pose_in_world.to_isometry();
         let camera_from_grasp = sample.observation_start.camera_pose_in_world.to_isometry().inverse() * world_from_grasp;
         let confidence = 1.0 - 0.01 * out.len() as f64;
-        out.push(GraspCandidate::new(grasp.annotation.clicked_point_frontal, confidence, transform(&camera_from_grasp), transform(&world_from_grasp), true));
+        out.push(GraspCandidate::new(grasp.annotation.clicked_point_frontal, confidence, isometry_to_transform(&camera_from_grasp), isometry_to_transform(&world_from_grasp), true));
         if out.len() == MAX_GRASP_CANDIDATES {
             break;
         }

@@ -7,6 +7,8 @@
 use cell_config::CellConfig;
 use cell_contract::{ArmId, CameraIntrinsics, GraspCandidate, Transform};
 use collision_world::{cloth_from_depth, CollisionWorld, DepthImage};
+
+use crate::transform_conversion::isometry_to_transform;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// The sheet: the plane x = SHEET_X, y in SHEET_Y, z in SHEET_Z (world, metres).
@@ -86,9 +88,6 @@ pub fn standard_grasps() -> Vec<Isometry3<f64>> {
 
 /// `pose` as a contract candidate with `confidence` (camera pose left at identity).
 pub fn candidate(pose: &Isometry3<f64>, confidence: f64) -> GraspCandidate {
-    let m = pose.to_homogeneous();
-    let mut column_major = [0.0; 16];
-    column_major.copy_from_slice(m.as_slice());
     let p = Point3::from(pose.translation.vector);
-    GraspCandidate::new([p.y, p.z], confidence, Transform::IDENTITY, Transform { column_major }, true)
+    GraspCandidate::new([p.y, p.z], confidence, Transform::IDENTITY, isometry_to_transform(pose), true)
 }

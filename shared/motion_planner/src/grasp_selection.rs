@@ -16,6 +16,7 @@ use collision_world::{ClothContact, Collision, CollisionWorld};
 use fr3_model::{ik_sweep, Joints};
 use nalgebra::{Isometry3, Matrix4, Translation3, UnitQuaternion, Vector3};
 
+use crate::transform_conversion::transform_to_isometry;
 use crate::{plan_through, MotionPlan, PlanError};
 
 /// What Algorithm 1 moves the arm to for one candidate.
@@ -225,12 +226,4 @@ pub fn select_grasp(world: &CollisionWorld, settings: &PlannerConfig, candidates
         }
     }
     GraspSelection { chosen: None, verdicts, in_reach }
-}
-
-/// A column-major 4x4 (the contract's `Transform`) as an isometry.
-pub fn transform_to_isometry(column_major: &[f64; 16]) -> Isometry3<f64> {
-    let m = Matrix4::from_column_slice(column_major);
-    let r = m.fixed_view::<3, 3>(0, 0).into_owned();
-    let rotation = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix(&r));
-    Isometry3::from_parts(Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]), rotation)
 }
