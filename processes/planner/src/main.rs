@@ -17,7 +17,7 @@ use clap::Parser;
 use collision_world::{cloth_from_depth, CollisionWorld, DepthSnapshot};
 use iceoryx2_bb_posix::signal::SignalHandler;
 use motion_planner::transform_conversion::transform_to_isometry;
-use motion_planner::{GraspTask, TaskOutput};
+use motion_planner::{GraspTask, TaskOutput, TaskState};
 
 /// Period of the planner's loop: arm states, candidates, keepalives (well inside
 /// the torque loop's command timeout).
@@ -75,10 +75,19 @@ fn run(args: Args) -> anyhow::Result<()> {
                 *slot = Some(*sample.payload());
             }
         }
+        // The cloth matters only when candidates are awaited; other frames are just
+        // drained, and a cloth seen before a holding move is forgotten.
+        let awaiting = matches!(task.state(), TaskState::AwaitingCandidates { .. });
+        if !awaiting {
+            depth = None;
+        }
         if let Some(frames) = &frames {
             let drained = drain_frames(
                 frames,
                 |frame| {
+                    if !awaiting {
+                        return;
+                    }
                     // A synthetic plane (a replayed sample without a depth map) is no
                     // cloth: as an obstacle it would be a wall through the grasp point.
                     if DepthSource::from_raw(frame.header.depth_source) != Some(DepthSource::Measured) {

@@ -179,7 +179,6 @@ impl CollisionWorld {
     pub fn check_posed(&self, arm: ArmId, posed: &PosedArm, cloth: ClothContact) -> Result<(), Collision> {
         let other = &self.arms[1 - slot(arm)];
         let identity = Pose::IDENTITY;
-        let hits = |a: &dyn Shape, b: &dyn Shape| intersects(&identity, a, &identity, b);
 
         // Self-contact uses the capsules as franka_description gives them: they already
         // enclose the links, and the padding on both would make a folded wrist touch
@@ -210,7 +209,7 @@ impl CollisionWorld {
             }
             let hand_allowed = cloth == ClothContact::HandAllowed && matches!(part, ArmPart::Hand | ArmPart::Link7);
             if let (Some(compound), false) = (&self.cloth.compound, hand_allowed) {
-                if hits(capsule, compound) {
+                if intersects(&identity, capsule, &identity, compound) {
                     return Err(Collision { part, with: Obstacle::Cloth });
                 }
             }
