@@ -2,7 +2,10 @@
 //! poses from random reachable configurations, with forward kinematics measured in
 //! the same run as the baseline.
 //!
-//!     cargo run --release -p cell_benches --bin ik_timing
+//!     cargo run --release -p cell_benches --bin ik_timing [-- --poses-out FILE]
+//!
+//! `--poses-out` also writes the poses (16 numbers of O_T_EE column-major, q7, 7 of
+//! q_actual per line) for the reference C++ timing of `benches/ik_reference`.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -13,12 +16,28 @@ use fr3_model::{ik_solutions, ik_sweep_closest, tcp_pose};
 use seeded_rng::SplitMix64;
 use serde_json::json;
 
+fn poses_out() -> Option<String> {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter().position(|a| a == "--poses-out").and_then(|i| args.get(i + 1).cloned())
+}
+
 fn main() {
     let mut rng = SplitMix64::new(1);
     let mut hi = Q_UPPER.map(|v| v - 0.1);
     hi[3] = -0.55;
     let configs: Vec<[f64; 7]> = (0..10_000).map(|_| rng.joints(&Q_LOWER.map(|v| v + 0.1), &hi)).collect();
     let poses: Vec<_> = configs.iter().map(|q| tcp_pose(q).to_homogeneous()).collect();
+    if let Some(path) = poses_out() {
+        let lines: Vec<String> = poses
+            .iter()
+            .zip(&configs)
+            .map(|(pose, q)| pose.iter().chain(std::iter::once(&q[6])).chain(q.iter()).map(|v| format!("{v:e}")).collect::<Vec<_>>().join(" "))
+            .collect();
+        if let Err(e) = std::fs::write(&path, lines.join("\n") + "\n") {
+            eprintln!("ik_timing: cannot write the poses to {path}: {e}");
+            std::process::exit(1);
+        }
+    }
 
     let rounds = 20;
     let start = Instant::now();
