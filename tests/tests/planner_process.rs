@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use cell_contract::{ArmId, ArmMode, GraspCandidates, MessageHeader};
+use cell_contract::{ArmId, ArmMode, GraspCandidates, HoldingMoveState, HoldingPose, MessageHeader};
 use cell_system_tests::{arms_only_config, unique_cell, ArmWatch, RunningCell};
 use motion_planner::benchmark_scene::{candidate, sheet_grasp, standard_grasps};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -17,8 +17,8 @@ fn planner_config(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(&path).unwrap();
     let text = text.replacen("name = \"planner\"\nenabled = false\n", "name = \"planner\"\n", 1);
     let text = text.replacen(
-        "subscribes = [\"inference/candidates\", \"arm/left/state\", \"arm/right/state\", \"camera/frame\"]",
-        "subscribes = [\"inference/candidates\", \"arm/left/state\", \"arm/right/state\"]",
+        "subscribes = [\"inference/candidates\", \"arm/left/state\", \"arm/right/state\", \"camera/frame\", \"supervisor/holding_status\"]",
+        "subscribes = [\"inference/candidates\", \"arm/left/state\", \"arm/right/state\", \"supervisor/holding_status\"]",
         1,
     );
     std::fs::write(&path, text).unwrap();
@@ -75,19 +75,33 @@ fn the_planner_executes_the_best_feasible_candidate() {
     assert!(miss < 0.005, "TCP {miss:.4} m from the grasp");
 }
 
+/// (pose, state) of the holding-arm statuses the supervisor published since the last call.
+fn holding_statuses(subscriber: &cell_ipc::HoldingStatusSubscriber) -> Vec<(HoldingPose, HoldingMoveState)> {
+    let mut out = Vec::new();
+    while let Some(sample) = subscriber.receive().unwrap() {
+        let s = sample.payload();
+        out.push((HoldingPose::from_raw(s.pose).unwrap(), s.validate().unwrap()));
+    }
+    out
+}
+
 #[test]
-fn with_nothing_feasible_the_holding_arm_tries_q_near_and_q_far_then_the_planner_reports_failure() {
+fn with_nothing_feasible_the_supervisor_moves_the_holding_arm_to_q_near_and_q_far_then_the_planner_reports_failure() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let (mut cell, cfg, _dir) = start_cell("planner-retry");
     let left = ArmWatch::start(&cell.name, ArmId::Left);
     let right = ArmWatch::start(&cell.name, ArmId::Right);
+    let node = cell_ipc::CellNode::create(&cell.name, "test-holding-status").unwrap();
+    let statuses = node.holding_status_subscriber().unwrap();
     let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
     let name = cell.name.clone();
     let failure = |s: &cell_contract::SupervisorStatus| {
         s.as_slice().iter().find(|p| p.name.as_str() == "planner" && p.detail.as_str().contains("grasp failed")).map(|p| p.detail.as_str().to_owned())
     };
     let mut reported = None;
+    let mut seen = Vec::new();
     publish_until(&name, &[in_table], Duration::from_secs(60), || {
+        seen.extend(holding_statuses(&statuses));
         reported = reported.take().or_else(|| cell.status().and_then(|s| failure(&s)));
         reported.is_some()
     });
@@ -102,6 +116,30 @@ fn with_nothing_feasible_the_holding_arm_tries_q_near_and_q_far_then_the_planner
     assert!(near(&end.q, &cfg.holding.q_far) && end.fault_flags == 0);
     // The grasping arm never moved.
     assert!(right.snapshot().iter().all(|s| s.trajectory_id == 0));
+    // Both moves were the supervisor's, asked for by the planner.
+    for pose in [HoldingPose::Near, HoldingPose::Far] {
+        assert!(seen.contains(&(pose, HoldingMoveState::Moving)) && seen.contains(&(pose, HoldingMoveState::Reached)), "{pose:?}: {seen:?}");
+    }
+}
+
+#[test]
+fn killing_the_planner_mid_holding_move_leaves_the_move_to_the_supervisor() {
+    use cell_contract::ProcessRunState;
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (mut cell, cfg, _dir) = start_cell("planner-kill-holding");
+    let left = ArmWatch::start(&cell.name, ArmId::Left);
+    let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
+    let name = cell.name.clone();
+    let planner = cell.process("planner").filter(|p| p.state == ProcessRunState::Running as u32).expect("planner running").pid;
+    // Nothing feasible at q_default: the planner asks for q_near; kill it once the arm moves.
+    publish_until(&name, &[in_table], Duration::from_secs(20), || left.latest().is_some_and(|s| s.mode == ArmMode::Tracking as u32));
+    unsafe { libc::kill(planner as i32, libc::SIGKILL) };
+    // The move goes on without the planner and ends at q_near, fault-free.
+    let end = left.wait_until(Duration::from_secs(30), "holding arm at q_near", |s| {
+        s.mode == ArmMode::Holding as u32 && (0..7).all(|j| (s.q[j] - cfg.holding.q_near[j]).abs() < 5e-3)
+    });
+    assert_eq!(end.fault_flags, 0);
+    assert_ne!(end.completed_trajectory_id, 0);
 }
 
 #[test]

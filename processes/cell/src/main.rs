@@ -5,6 +5,7 @@ mod candidates;
 mod dataset;
 mod ik;
 mod down;
+mod holding_arm;
 mod live_view;
 mod plan;
 mod status;

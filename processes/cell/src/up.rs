@@ -1,6 +1,7 @@
-//! `cell up`: the supervisor. It owns no robot logic: it starts the processes of
-//! the configured graph, restarts what dies or hangs, cleans up after dead
-//! iceoryx2 nodes and publishes the process table for `cell status`.
+//! `cell up`: the supervisor. It starts the processes of the configured graph,
+//! restarts what dies or hangs, cleans up after dead iceoryx2 nodes, publishes the
+//! process table for `cell status`, and owns the holding arm's moves between
+//! grasp attempts ([`crate::holding_arm`], on the planner's request).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,6 +15,7 @@ use cell_ipc::{cleanup_dead_nodes, list_cell_nodes, CellNode, NodeLiveness};
 use cell_process::{systemd, ProcessArgs};
 use cell_supervisor::{ProcessSpec, ProcessTable, SupervisionEvent, SupervisionTimings};
 
+use crate::holding_arm::HoldingArmService;
 use crate::live_view::LiveView;
 
 pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCode> {
@@ -52,6 +54,7 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
     // killed supervisor).
     let arm_keepalives = [node.arm_command_publisher(ArmId::Left)?, node.arm_command_publisher(ArmId::Right)?];
     let mut keepalive_sequence = 0u64;
+    let holding_arm = HoldingArmService::start(config, &cell)?;
 
     let mut table = ProcessTable::new(process_specs(&loaded, args, &cell)?, timings(&loaded)).map_err(anyhow::Error::msg)?;
     let waitset = WaitSetBuilder::new().create::<ipc::Service>().context("creating the waitset")?;
@@ -120,6 +123,7 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
     let result = waitset.wait_and_process(on_event);
     tracing::info!("stopping the cell ({result:?})");
     systemd::stopping();
+    drop(holding_arm);
     table.shutdown();
     cleanup_dead_nodes(&names.prefix());
     tracing::info!("cell down");

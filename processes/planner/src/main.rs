@@ -1,17 +1,19 @@
 //! `cell-planner`: Algorithm 1 (SPEC §1) as a process. Wiring only: ports, the
 //! world as measured (both arms, the cloth from the newest depth image), the
-//! [`motion_planner::GraspTask`] state machine, planner keepalives for the arm
-//! that moves, heartbeats. One grasp attempt per start: the trial sequencer
-//! decides when the next one begins.
+//! [`motion_planner::GraspTask`] state machine, planner keepalives while the
+//! grasping arm moves, requests to the supervisor to move the holding arm,
+//! heartbeats. One grasp attempt per start: the trial sequencer decides when the
+//! next one begins.
 
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use cell_contract::{
-    clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, DepthSource, GraspCandidates, HealthEvent, JointTrajectory, MessageHeader,
+    clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, DepthSource, GraspCandidates, HealthEvent, HoldingMoveRequest, JointTrajectory,
+    MessageHeader,
 };
-use cell_ipc::{drain_frames, ArmCommandPublisher, CellNode, HealthCounters, HealthReporter, TrajectoryPublisher};
+use cell_ipc::{drain_frames, ArmCommandPublisher, CellNode, HealthCounters, HealthReporter};
 use cell_process::{systemd, ProcessArgs};
 use clap::Parser;
 use collision_world::{cloth_from_depth, CollisionWorld, DepthSnapshot};
@@ -36,11 +38,6 @@ fn main() -> ExitCode {
     cell_process::run_main("planner", || run(Args::parse()).map_err(|e| format!("{e:#}")))
 }
 
-struct ArmPorts {
-    trajectory: TrajectoryPublisher,
-    command: ArmCommandPublisher,
-}
-
 fn run(args: Args) -> anyhow::Result<()> {
     let (loaded, cell) = args.process.load().map_err(anyhow::Error::msg)?;
     let config = &loaded.config;
@@ -53,10 +50,11 @@ fn run(args: Args) -> anyhow::Result<()> {
     let frames = if with_cloth { Some(node.frame_subscriber(&cell_process::frame_qos(config))?) } else { None };
     let candidates = node.candidates_subscriber()?;
     let states = [node.arm_state_subscriber(ArmId::Left)?, node.arm_state_subscriber(ArmId::Right)?];
-    let ports = [
-        ArmPorts { trajectory: node.trajectory_publisher(ArmId::Left)?, command: node.arm_command_publisher(ArmId::Left)? },
-        ArmPorts { trajectory: node.trajectory_publisher(ArmId::Right)?, command: node.arm_command_publisher(ArmId::Right)? },
-    ];
+    // The grasping arm is the planner's; the holding arm is the supervisor's, moved on request.
+    let grasp_trajectory = node.trajectory_publisher(ArmId::Right)?;
+    let grasp_command = node.arm_command_publisher(ArmId::Right)?;
+    let holding_requests = node.holding_request_publisher()?;
+    let holding_status = node.holding_status_subscriber()?;
     let base_world = CollisionWorld::from_config(config);
     let cloth_config = config.world.cloth.clone();
     let mut task = GraspTask::new(config.planner.clone(), &config.holding, clock::monotonic_ns());
@@ -109,6 +107,12 @@ fn run(args: Args) -> anyhow::Result<()> {
             }
         }
         let mut outputs = Vec::new();
+        while let Some(sample) = holding_status.receive().context("receiving holding-arm status")? {
+            match sample.payload().validate() {
+                Ok(_) => outputs.extend(task.on_holding_status(sample.payload(), clock::monotonic_ns())),
+                Err(e) => tracing::warn!("holding-arm status rejected: {e}"),
+            }
+        }
         // Only the newest valid list counts: a selection takes up to the time budget,
         // and older lists would only delay the heartbeats.
         let mut newest: Option<GraspCandidates> = None;
@@ -136,7 +140,7 @@ fn run(args: Args) -> anyhow::Result<()> {
                         let cloth = cloth_from_depth(&d.image(), &cloth_config, &[world.posed_arm(ArmId::Left), world.posed_arm(ArmId::Right)]);
                         world.set_cloth(cloth);
                     }
-                    outputs.extend(task.on_candidates(&world, &list));
+                    outputs.extend(task.on_candidates(&world, &list, now));
                 }
                 _ => tracing::warn!("candidates skipped: no fresh state of both arms (a torque loop down?)"),
             }
@@ -146,16 +150,22 @@ fn run(args: Args) -> anyhow::Result<()> {
         }
         for output in outputs {
             match output {
-                TaskOutput::Trajectory { arm, id, points } => {
-                    let p = &ports[arm_index(arm)];
-                    keepalive(&p.command, &mut sequence)?;
+                TaskOutput::Trajectory { id, points } => {
+                    keepalive(&grasp_command, &mut sequence)?;
                     sequence += 1;
                     trajectory.header = MessageHeader::now(sequence);
                     trajectory.trajectory_id = id;
                     trajectory.count = points.len() as u32;
                     trajectory.points[..points.len()].copy_from_slice(&points);
-                    cell_ipc::send_trajectory(&p.trajectory, &trajectory)?;
-                    tracing::info!(arm = arm.name(), id, points = points.len(), "trajectory published");
+                    cell_ipc::send_trajectory(&grasp_trajectory, &trajectory)?;
+                    tracing::info!(id, points = points.len(), "grasp trajectory published");
+                }
+                TaskOutput::HoldingMove { request_id, pose } => {
+                    sequence += 1;
+                    holding_requests
+                        .send_copy(HoldingMoveRequest::new(MessageHeader::now(sequence), request_id, pose))
+                        .map_err(|e| anyhow::anyhow!("sending the holding-arm request: {e:?}"))?;
+                    tracing::info!(request_id, pose = pose.name(), "holding-arm move requested from the supervisor");
                 }
                 TaskOutput::Report { warning: false, message } => tracing::info!("{message}"),
                 TaskOutput::Report { warning: true, message } => {
@@ -164,8 +174,8 @@ fn run(args: Args) -> anyhow::Result<()> {
                 }
             }
         }
-        if let Some(arm) = task.moving_arm() {
-            keepalive(&ports[arm_index(arm)].command, &mut sequence)?;
+        if task.executing_grasp() {
+            keepalive(&grasp_command, &mut sequence)?;
         }
         if Instant::now() >= next_heartbeat {
             cell_process::heartbeat(&mut health, &counters);
@@ -176,13 +186,6 @@ fn run(args: Args) -> anyhow::Result<()> {
     systemd::stopping();
     tracing::info!(state = ?task.state(), "planner stopping");
     Ok(())
-}
-
-fn arm_index(arm: ArmId) -> usize {
-    match arm {
-        ArmId::Left => 0,
-        ArmId::Right => 1,
-    }
 }
 
 fn keepalive(publisher: &ArmCommandPublisher, sequence: &mut u64) -> anyhow::Result<()> {

@@ -17,6 +17,8 @@ pub const KNOWN_SERVICES: &[&str] = &[
     "health",
     "supervisor/status",
     "supervisor/control",
+    "planner/holding_request",
+    "supervisor/holding_status",
 ];
 
 /// The service every process publishes its heartbeat on.

@@ -13,12 +13,15 @@ use crate::services::{is_known_service, FRAME_SERVICE, HEALTH_SERVICE, KNOWN_SER
 
 /// Services provided by the supervisor side of the cell itself, so that a `[[process]]`
 /// may subscribe to them without another `[[process]]` publishing them. The supervisor
-/// publishes keepalives and stop commands on `arm/<side>/command`.
+/// publishes keepalives and stop commands on `arm/<side>/command`, and moves the
+/// holding arm on request (`planner/trajectory/left`, `supervisor/holding_status`).
 pub const SUPERVISOR_SERVICES: &[&str] = &[
     "supervisor/status",
     "supervisor/control",
+    "supervisor/holding_status",
     "arm/left/command",
     "arm/right/command",
+    "planner/trajectory/left",
 ];
 
 /// Inputs that operator tools (`cell arm ...`) may publish when no process does, so a
@@ -803,4 +806,5 @@ fn planner(c: &mut Checker, cfg: &CellConfig) {
     c.range_f_above("planner.limit_fraction", p.limit_fraction, 0.0, 1.0, "fraction of the FR3 limits");
     c.range_i("planner.sample_period_ms", p.sample_period_ms, 1, 100, "milliseconds");
     c.range_f_above("planner.holding_limit_fraction", p.holding_limit_fraction, 0.0, 1.0, "fraction of the FR3 limits");
+    c.range_i("planner.holding_status_timeout_ms", p.holding_status_timeout_ms, 300, 10_000, "milliseconds; the supervisor re-sends the move's status every 100 ms");
 }

@@ -593,8 +593,10 @@ fn supervisor_and_external_inputs_are_the_documented_services() {
         [
             "supervisor/status",
             "supervisor/control",
+            "supervisor/holding_status",
             "arm/left/command",
-            "arm/right/command"
+            "arm/right/command",
+            "planner/trajectory/left"
         ]
     );
     assert_eq!(

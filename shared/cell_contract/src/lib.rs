@@ -16,6 +16,7 @@ pub mod frame;
 pub mod geometry;
 pub mod header;
 pub mod health;
+pub mod holding_move;
 pub mod qos;
 pub mod sequence_tracker;
 pub mod service_names;
@@ -34,6 +35,7 @@ pub use frame::{split_payload_mut, DepthSource, FrameHeader, FrameLayout, FrameV
 pub use geometry::{CameraIntrinsics, Transform};
 pub use header::MessageHeader;
 pub use health::{HealthEvent, HealthMessage, ProcessName};
+pub use holding_move::{HoldingMoveRequest, HoldingMoveState, HoldingMoveStatus, HoldingPose};
 pub use qos::ServiceQos;
 pub use sequence_tracker::SequenceTracker;
 pub use service_names::{ServiceNames, DEFAULT_CELL_NAME};

@@ -11,6 +11,8 @@ pub const INFERENCE_CANDIDATES: &str = "inference/candidates";
 pub const HEALTH: &str = "health";
 pub const SUPERVISOR_STATUS: &str = "supervisor/status";
 pub const SUPERVISOR_CONTROL: &str = "supervisor/control";
+pub const HOLDING_REQUEST: &str = "planner/holding_request";
+pub const HOLDING_STATUS: &str = "supervisor/holding_status";
 
 /// Service names of one cell.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -64,6 +66,12 @@ impl ServiceNames {
     }
     pub fn supervisor_control(&self) -> String {
         self.service(SUPERVISOR_CONTROL)
+    }
+    pub fn holding_request(&self) -> String {
+        self.service(HOLDING_REQUEST)
+    }
+    pub fn holding_status(&self) -> String {
+        self.service(HOLDING_STATUS)
     }
     pub fn trajectory(&self, arm: ArmId) -> String {
         format!("{}/planner/trajectory/{}", self.cell, arm.name())

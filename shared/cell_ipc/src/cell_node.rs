@@ -1,7 +1,8 @@
 use core::fmt::Debug;
 
 use cell_contract::{
-    qos::ServiceQos, ArmCommand, ArmId, ArmState, FrameHeader, GraspCandidates, GripperCommand, HealthMessage, JointTrajectory, ServiceNames,
+    qos::ServiceQos, ArmCommand, ArmId, ArmState, FrameHeader, GraspCandidates, GripperCommand, HealthMessage, HoldingMoveRequest, HoldingMoveStatus,
+    JointTrajectory, ServiceNames,
     SupervisorStatus,
     CONTRACT_VERSION, CONTRACT_VERSION_ATTRIBUTE, FRAME_PAYLOAD_ALIGNMENT,
 };
@@ -34,6 +35,10 @@ pub type GripperCommandPublisher = Publisher<ipc::Service, GripperCommand, ()>;
 pub type GripperCommandSubscriber = Subscriber<ipc::Service, GripperCommand, ()>;
 pub type CandidatesPublisher = Publisher<ipc::Service, GraspCandidates, ()>;
 pub type CandidatesSubscriber = Subscriber<ipc::Service, GraspCandidates, ()>;
+pub type HoldingRequestPublisher = Publisher<ipc::Service, HoldingMoveRequest, ()>;
+pub type HoldingRequestSubscriber = Subscriber<ipc::Service, HoldingMoveRequest, ()>;
+pub type HoldingStatusPublisher = Publisher<ipc::Service, HoldingMoveStatus, ()>;
+pub type HoldingStatusSubscriber = Subscriber<ipc::Service, HoldingMoveStatus, ()>;
 pub type ControlNotifier = Notifier<ipc::Service>;
 pub type ControlListener = Listener<ipc::Service>;
 
@@ -42,6 +47,8 @@ const ARM_STATE_QOS: ServiceQos = ServiceQos::arm_state();
 const TRAJECTORY_QOS: ServiceQos = ServiceQos::trajectory();
 const ARM_COMMAND_QOS: ServiceQos = ServiceQos::arm_command();
 const CANDIDATES_QOS: ServiceQos = ServiceQos::candidates();
+/// A restarted planner or supervisor reads the other's last word at once.
+const HOLDING_QOS: ServiceQos = ServiceQos::latest_value(4);
 
 /// One process's membership in a cell: its iceoryx2 node and the cell's names.
 pub struct CellNode {
@@ -208,6 +215,22 @@ impl CellNode {
         self.fixed_subscriber(&self.names.inference_candidates(), &CANDIDATES_QOS)
     }
 
+    pub fn holding_request_publisher(&self) -> Result<HoldingRequestPublisher, IpcError> {
+        self.fixed_publisher(&self.names.holding_request(), &HOLDING_QOS)
+    }
+
+    pub fn holding_request_subscriber(&self) -> Result<HoldingRequestSubscriber, IpcError> {
+        self.fixed_subscriber(&self.names.holding_request(), &HOLDING_QOS)
+    }
+
+    pub fn holding_status_publisher(&self) -> Result<HoldingStatusPublisher, IpcError> {
+        self.fixed_publisher(&self.names.holding_status(), &HOLDING_QOS)
+    }
+
+    pub fn holding_status_subscriber(&self) -> Result<HoldingStatusSubscriber, IpcError> {
+        self.fixed_subscriber(&self.names.holding_status(), &HOLDING_QOS)
+    }
+
     /// Event service named like the pub-sub service it signals (iceoryx2 keys
     /// services by name and pattern, so both coexist).
     fn event_service(
@@ -263,6 +286,10 @@ impl CellNode {
             builder.publish_subscribe::<SupervisorStatus>().open().ok().map(counts)
         } else if service == self.names.inference_candidates() {
             builder.publish_subscribe::<GraspCandidates>().open().ok().map(counts)
+        } else if service == self.names.holding_request() {
+            builder.publish_subscribe::<HoldingMoveRequest>().open().ok().map(counts)
+        } else if service == self.names.holding_status() {
+            builder.publish_subscribe::<HoldingMoveStatus>().open().ok().map(counts)
         } else {
             let arm = ArmId::ALL.into_iter().find(|a| {
                 [self.names.arm_state(*a), self.names.arm_command(*a), self.names.trajectory(*a), self.names.gripper_command(*a)]

@@ -12,7 +12,7 @@ mod shm_budget;
 mod trajectory_io;
 
 pub use cell_node::{
-    ArmCommandPublisher, CandidatesPublisher, CandidatesSubscriber, ArmCommandSubscriber, ArmStatePublisher, ArmStateSubscriber, GripperCommandPublisher,
+    ArmCommandPublisher, CandidatesPublisher, CandidatesSubscriber, HoldingRequestPublisher, HoldingRequestSubscriber, HoldingStatusPublisher, HoldingStatusSubscriber, ArmCommandSubscriber, ArmStatePublisher, ArmStateSubscriber, GripperCommandPublisher,
     GripperCommandSubscriber, TrajectoryPublisher, TrajectorySubscriber, CellNode, ControlListener, ControlNotifier, FramePublisher, FrameSubscriber, HealthPublisher,
     HealthSubscriber, StatusPublisher, StatusSubscriber,
 };

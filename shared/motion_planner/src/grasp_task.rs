@@ -1,29 +1,33 @@
 //! Algorithm 1 as the planner process runs it, one event at a time: candidates
-//! arrive, arm states arrive, and the task answers with trajectories to publish and
-//! decisions to report. No transport here (the process wires it to iceoryx2), so
-//! every transition is unit-tested with plain data.
+//! arrive, arm states arrive, the supervisor reports on the holding arm, and the
+//! task answers with the grasping arm's trajectory, requests to move the holding
+//! arm and decisions to report. No transport here (the process wires it to
+//! iceoryx2), so every transition is unit-tested with plain data.
 //!
 //! ```text
 //! AwaitingCandidates(step) --candidates--> select --chosen--> ExecutingGrasp --done--> Finished(Ok)
-//!        ^                                       \--none--> MovingHoldingArm --done--> AwaitingCandidates(next step)
-//!        |                                        \--fail--> Finished(Err)
+//!        ^                                       \--none--> MovingHoldingArm --reached--> AwaitingCandidates(next step)
+//!        |                                        \--fail--> Finished(Err)   \--failed / silent--> Finished(Err)
 //! ```
-
-use std::time::{Duration, Instant};
+//!
+//! The holding arm is the supervisor's (it moves it on request, [`crate::holding_move`]);
+//! the planner moves only the grasping arm.
 
 use cell_config::{HoldingConfig, PlannerConfig};
-use cell_contract::{arm_faults, ArmId, ArmState, GraspCandidates, TrajectoryPoint};
-use collision_world::{ClothObstacle, CollisionWorld};
+use cell_contract::{arm_faults, ArmId, ArmState, GraspCandidates, HoldingMoveState, HoldingMoveStatus, HoldingPose, TrajectoryPoint};
+use collision_world::CollisionWorld;
 
 use crate::grasp_selection::select_grasp;
-use crate::holding_sequence::{HoldingAction, HoldingSequence, HoldingStep};
-use crate::plan_through;
+use crate::holding_sequence::{HoldingAction, HoldingSequence};
 
 /// What the process must do after an event.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TaskOutput {
-    /// Publish this trajectory for `arm`, then keep it alive until it completes.
-    Trajectory { arm: ArmId, id: u64, points: Vec<TrajectoryPoint> },
+    /// Publish this trajectory for the grasping (right) arm, then keep it alive
+    /// until it completes.
+    Trajectory { id: u64, points: Vec<TrajectoryPoint> },
+    /// Ask the supervisor to move the holding arm to `pose`.
+    HoldingMove { request_id: u64, pose: HoldingPose },
     /// A decision worth a log line (and an operator's attention when `warning`).
     Report { warning: bool, message: String },
 }
@@ -32,8 +36,10 @@ pub enum TaskOutput {
 pub enum TaskState {
     /// Waiting for candidates from a frame taken after `after_ns` (CLOCK_MONOTONIC):
     /// after the holding arm's last move ended.
-    AwaitingCandidates { step: HoldingStep, after_ns: Option<u64> },
-    MovingHoldingArm { step: HoldingStep, id: u64 },
+    AwaitingCandidates { step: HoldingPose, after_ns: Option<u64> },
+    /// Waiting for the supervisor to report the holding arm at `step`; its last
+    /// word on the move came at `heard_ns`.
+    MovingHoldingArm { step: HoldingPose, request_id: u64, heard_ns: u64 },
     ExecutingGrasp { candidate: usize, id: u64 },
     /// The attempt ended: the chosen candidate's index, or why it failed.
     Finished(Result<usize, String>),
@@ -56,7 +62,7 @@ impl GraspTask {
         Self {
             settings,
             sequence: HoldingSequence::new(holding),
-            state: TaskState::AwaitingCandidates { step: HoldingStep::Default, after_ns: None },
+            state: TaskState::AwaitingCandidates { step: HoldingPose::Default, after_ns: None },
             next_id: first_trajectory_id,
             faults: [0; 2],
             reported_faults: [0; 2],
@@ -67,13 +73,9 @@ impl GraspTask {
         &self.state
     }
 
-    /// The arm whose trajectory is running (it needs planner keepalives).
-    pub fn moving_arm(&self) -> Option<ArmId> {
-        match self.state {
-            TaskState::MovingHoldingArm { .. } => Some(ArmId::Left),
-            TaskState::ExecutingGrasp { .. } => Some(ArmId::Right),
-            _ => None,
-        }
+    /// The grasping arm's trajectory is running (it needs planner keepalives).
+    pub fn executing_grasp(&self) -> bool {
+        matches!(self.state, TaskState::ExecutingGrasp { .. })
     }
 
     fn take_id(&mut self) -> u64 {
@@ -91,9 +93,10 @@ impl GraspTask {
         self.state = TaskState::Finished(result);
     }
 
-    /// New candidates. `world` is the cell as it is now: both arms at their
-    /// measured configurations, the cloth from the newest depth image.
-    pub fn on_candidates(&mut self, world: &CollisionWorld, candidates: &GraspCandidates) -> Vec<TaskOutput> {
+    /// New candidates, received at CLOCK_MONOTONIC `now_ns`. `world` is the cell as
+    /// it is now: both arms at their measured configurations, the cloth from the
+    /// newest depth image.
+    pub fn on_candidates(&mut self, world: &CollisionWorld, candidates: &GraspCandidates, now_ns: u64) -> Vec<TaskOutput> {
         let mut out = Vec::new();
         let TaskState::AwaitingCandidates { step, after_ns } = self.state else { return out };
         if after_ns.is_some_and(|t| candidates.frame_stamp_monotonic_ns <= t) {
@@ -126,31 +129,41 @@ impl GraspTask {
                     warning: false,
                     message: format!("{}: candidate {index} chosen, {} waypoints, {:.2} s", step.name(), plan.waypoints.len(), plan.duration_s),
                 });
-                out.push(TaskOutput::Trajectory { arm: ArmId::Right, id, points: plan.points });
+                out.push(TaskOutput::Trajectory { id, points: plan.points });
                 self.state = TaskState::ExecutingGrasp { candidate: index, id };
             }
-            HoldingAction::MoveHoldingArm { step: next, q } => {
+            HoldingAction::MoveHoldingArm { step: next, .. } => {
                 out.push(TaskOutput::Report {
                     warning: false,
-                    message: format!("{}: no feasible candidate of {} ({} in reach); moving the holding arm to {}", step.name(), list.len(), selection.in_reach, next.name()),
+                    message: format!("{}: no feasible candidate of {} ({} in reach); asking the supervisor to move the holding arm to {}", step.name(), list.len(), selection.in_reach, next.name()),
                 });
-                // The cloth hangs from the holding arm and moves with it.
-                let mut w = world.clone();
-                w.set_cloth(ClothObstacle::empty());
-                // Slowly: the cloth hangs from it.
-                let settings = PlannerConfig { limit_fraction: self.settings.holding_limit_fraction, ..self.settings.clone() };
-                let q_left = *world.arm_configuration(ArmId::Left);
-                let deadline = Instant::now() + Duration::from_millis(settings.selection_budget_ms);
-                match plan_through(&w, ArmId::Left, &q_left, &q, &[], &settings, Some(deadline)) {
-                    Ok(plan) => {
-                        let id = self.take_id();
-                        out.push(TaskOutput::Trajectory { arm: ArmId::Left, id, points: plan.points });
-                        self.state = TaskState::MovingHoldingArm { step: next, id };
-                    }
-                    Err(e) => self.finish(Err(format!("no motion of the holding arm to {}: {e}", next.name())), &mut out),
-                }
+                let request_id = self.take_id();
+                out.push(TaskOutput::HoldingMove { request_id, pose: next });
+                self.state = TaskState::MovingHoldingArm { step: next, request_id, heard_ns: now_ns };
             }
             HoldingAction::Fail(failure) => self.finish(Err(failure.to_string()), &mut out),
+        }
+        out
+    }
+
+    /// The supervisor's status of a holding-arm move, received at `now_ns`; a
+    /// status of another request (an earlier planner's) is ignored.
+    pub fn on_holding_status(&mut self, status: &HoldingMoveStatus, now_ns: u64) -> Vec<TaskOutput> {
+        let mut out = Vec::new();
+        let TaskState::MovingHoldingArm { step, request_id, .. } = self.state else { return out };
+        if status.request_id != request_id {
+            return out;
+        }
+        match HoldingMoveState::from_raw(status.state) {
+            Some(HoldingMoveState::Moving) => self.state = TaskState::MovingHoldingArm { step, request_id, heard_ns: now_ns },
+            Some(HoldingMoveState::Reached) => {
+                out.push(TaskOutput::Report { warning: false, message: format!("holding arm at {}; waiting for fresh candidates", step.name()) });
+                self.state = TaskState::AwaitingCandidates { step, after_ns: Some(now_ns) };
+            }
+            Some(HoldingMoveState::Failed) => {
+                self.finish(Err(format!("the supervisor could not move the holding arm to {}: {}", step.name(), status.detail.as_str())), &mut out)
+            }
+            None => {}
         }
         out
     }
@@ -163,13 +176,11 @@ impl GraspTask {
             self.reported_faults = [0; 2];
         }
         match self.state {
-            TaskState::MovingHoldingArm { step, id } => {
-                if left.fault_flags != 0 {
-                    let faults: Vec<_> = arm_faults::names(left.fault_flags).collect();
-                    self.finish(Err(format!("the holding arm faulted moving to {}: {}", step.name(), faults.join(", "))), &mut out);
-                } else if left.completed_trajectory_id == id {
-                    out.push(TaskOutput::Report { warning: false, message: format!("holding arm at {}; waiting for fresh candidates", step.name()) });
-                    self.state = TaskState::AwaitingCandidates { step, after_ns: Some(now_ns) };
+            TaskState::MovingHoldingArm { step, heard_ns, .. } => {
+                let silent_ns = now_ns.saturating_sub(heard_ns);
+                if silent_ns > self.settings.holding_status_timeout_ns() {
+                    let message = format!("no word from the supervisor on the holding arm's move to {} for {} ms", step.name(), silent_ns / 1_000_000);
+                    self.finish(Err(message), &mut out);
                 }
             }
             TaskState::ExecutingGrasp { candidate, id } => {

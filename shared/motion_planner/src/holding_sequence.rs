@@ -4,29 +4,12 @@
 //! will not bring it into reach).
 
 use cell_config::{HoldingConfig, PlannerConfig};
-use cell_contract::{ArmId, GraspCandidate};
+use cell_contract::{ArmId, GraspCandidate, HoldingPose};
 use collision_world::CollisionWorld;
 use fr3_model::Joints;
 
 use crate::grasp_selection::{select_grasp, GraspSelection};
 use crate::MotionPlan;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum HoldingStep {
-    Default,
-    Near,
-    Far,
-}
-
-impl HoldingStep {
-    pub const fn name(self) -> &'static str {
-        match self {
-            HoldingStep::Default => "q_default",
-            HoldingStep::Near => "q_near",
-            HoldingStep::Far => "q_far",
-        }
-    }
-}
 
 /// What to do after a selection.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,7 +17,7 @@ pub enum HoldingAction {
     /// Run the chosen candidate's motion.
     Execute,
     /// Move the holding arm here (slowly), then detect and select again.
-    MoveHoldingArm { step: HoldingStep, q: Joints },
+    MoveHoldingArm { step: HoldingPose, q: Joints },
     /// Give up.
     Fail(GraspFailure),
 }
@@ -58,7 +41,7 @@ impl std::fmt::Display for GraspFailure {
 
 #[derive(Debug, Clone)]
 pub struct HoldingSequence {
-    steps: [(HoldingStep, Joints); 3],
+    steps: [(HoldingPose, Joints); 3],
     current: usize,
 }
 
@@ -66,15 +49,15 @@ impl HoldingSequence {
     pub fn new(holding: &HoldingConfig) -> Self {
         Self {
             steps: [
-                (HoldingStep::Default, holding.q_default),
-                (HoldingStep::Near, holding.q_near),
-                (HoldingStep::Far, holding.q_far),
+                (HoldingPose::Default, holding.q_default),
+                (HoldingPose::Near, holding.q_near),
+                (HoldingPose::Far, holding.q_far),
             ],
             current: 0,
         }
     }
 
-    pub fn current(&self) -> (HoldingStep, Joints) {
+    pub fn current(&self) -> (HoldingPose, Joints) {
         self.steps[self.current]
     }
 
@@ -99,7 +82,7 @@ impl HoldingSequence {
 #[derive(Debug, Clone)]
 pub struct GraspAttempt {
     /// The holding configurations visited, in order, each with its selection.
-    pub steps: Vec<(HoldingStep, GraspSelection)>,
+    pub steps: Vec<(HoldingPose, GraspSelection)>,
     /// The chosen candidate's index and motion, or why there is none.
     pub result: Result<(usize, MotionPlan), GraspFailure>,
 }
@@ -113,8 +96,8 @@ pub fn run_algorithm1(
     settings: &PlannerConfig,
     holding: &HoldingConfig,
     q_right: &Joints,
-    mut detect: impl FnMut(HoldingStep, &CollisionWorld) -> Vec<GraspCandidate>,
-    mut move_holding: impl FnMut(HoldingStep, &Joints, CollisionWorld) -> Result<CollisionWorld, String>,
+    mut detect: impl FnMut(HoldingPose, &CollisionWorld) -> Vec<GraspCandidate>,
+    mut move_holding: impl FnMut(HoldingPose, &Joints, CollisionWorld) -> Result<CollisionWorld, String>,
 ) -> GraspAttempt {
     let mut sequence = HoldingSequence::new(holding);
     let mut steps = Vec::new();

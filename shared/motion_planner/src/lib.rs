@@ -11,6 +11,8 @@
 //!   IK sweep, joint limits, collision of the grasp and of its approach, plan);
 //! * [`holding_sequence`]: Algorithm 1's retries with the holding arm at
 //!   `q_default`, `q_near`, `q_far`;
+//! * [`holding_move`]: the supervisor's side of those retries: it moves the
+//!   holding arm when the planner asks;
 //! * [`grasp_task`]: all of it as the event-driven state machine the planner
 //!   process runs;
 //! * [`benchmark_scene`]: the fixed scene the tests, benchmarks and the OMPL
@@ -20,6 +22,7 @@ pub mod benchmark_scene;
 pub mod double_s;
 pub mod grasp_selection;
 pub mod grasp_task;
+pub mod holding_move;
 pub mod holding_sequence;
 pub mod motion_check;
 pub mod motion_plan;
@@ -30,7 +33,8 @@ pub mod transform_conversion;
 
 pub use grasp_task::{GraspTask, TaskOutput, TaskState};
 pub use grasp_selection::{select_grasp, CandidateRejection, CandidateVerdict, GraspGoal, GraspSelection};
-pub use holding_sequence::{run_algorithm1, GraspAttempt, GraspFailure, HoldingAction, HoldingSequence, HoldingStep};
+pub use holding_sequence::{run_algorithm1, GraspAttempt, GraspFailure, HoldingAction, HoldingSequence};
+pub use holding_move::{HoldingArmMover, MoverOutput};
 pub use motion_check::MotionChecker;
 pub use motion_plan::{plan_motion, plan_through, MotionPlan, PlanError};
 /// The planner's settings are `[planner]` of the cell description, as validated.

@@ -2,10 +2,10 @@
 //! the holding-arm moves as recorded callbacks.
 
 use cell_config::CellConfig;
-use cell_contract::{ArmId, GraspCandidate};
+use cell_contract::{ArmId, GraspCandidate, HoldingPose};
 use motion_planner::benchmark_scene::{candidate, scene_world, sheet_grasp, standard_grasps, Q_BEHIND_SHEET};
 use motion_planner::holding_sequence::run_algorithm1;
-use motion_planner::{CandidateRejection, GraspFailure, HoldingStep};
+use motion_planner::{CandidateRejection, GraspFailure};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
 fn config() -> CellConfig {
@@ -24,7 +24,7 @@ fn in_the_table() -> Isometry3<f64> {
 
 struct Run {
     attempt: motion_planner::GraspAttempt,
-    moves: Vec<HoldingStep>,
+    moves: Vec<HoldingPose>,
 }
 
 fn run(candidates: Vec<GraspCandidate>) -> Run {
@@ -76,9 +76,9 @@ fn an_infeasible_first_candidate_is_dropped_with_its_reason_and_the_second_taken
 fn nothing_feasible_tries_q_near_then_q_far_then_fails() {
     let r = run(vec![candidate(&in_the_table(), 0.9)]);
     assert_eq!(r.attempt.result.unwrap_err(), GraspFailure::NoFeasibleCandidate);
-    assert_eq!(r.moves, vec![HoldingStep::Near, HoldingStep::Far]);
-    let visited: Vec<HoldingStep> = r.attempt.steps.iter().map(|(s, _)| *s).collect();
-    assert_eq!(visited, vec![HoldingStep::Default, HoldingStep::Near, HoldingStep::Far]);
+    assert_eq!(r.moves, vec![HoldingPose::Near, HoldingPose::Far]);
+    let visited: Vec<HoldingPose> = r.attempt.steps.iter().map(|(s, _)| *s).collect();
+    assert_eq!(visited, vec![HoldingPose::Default, HoldingPose::Near, HoldingPose::Far]);
 }
 
 #[test]
@@ -105,12 +105,12 @@ fn fresh_candidates_after_moving_the_holding_arm_are_used() {
         |step, world| {
             // The detector sees the world with the holding arm where it was moved.
             assert_eq!(world.arm_configuration(ArmId::Left), &match step {
-                HoldingStep::Default => cfg.holding.q_default,
-                HoldingStep::Near => cfg.holding.q_near,
-                HoldingStep::Far => cfg.holding.q_far,
+                HoldingPose::Default => cfg.holding.q_default,
+                HoldingPose::Near => cfg.holding.q_near,
+                HoldingPose::Far => cfg.holding.q_far,
             });
             match step {
-                HoldingStep::Default => vec![candidate(&in_the_table(), 0.9)],
+                HoldingPose::Default => vec![candidate(&in_the_table(), 0.9)],
                 _ => vec![candidate(&grasps[0], 0.7)],
             }
         },
@@ -120,7 +120,7 @@ fn fresh_candidates_after_moving_the_holding_arm_are_used() {
         },
     );
     assert_eq!(attempt.result.unwrap().0, 0);
-    assert_eq!(attempt.steps.iter().map(|(s, _)| *s).collect::<Vec<_>>(), vec![HoldingStep::Default, HoldingStep::Near]);
+    assert_eq!(attempt.steps.iter().map(|(s, _)| *s).collect::<Vec<_>>(), vec![HoldingPose::Default, HoldingPose::Near]);
 }
 
 #[test]

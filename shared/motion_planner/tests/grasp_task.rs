@@ -1,10 +1,10 @@
 //! The planner process's state machine, event by event, on the benchmark scene.
 
 use cell_config::CellConfig;
-use cell_contract::{arm_faults, ArmId, ArmState, GraspCandidates, MessageHeader};
+use cell_contract::{arm_faults, ArmId, ArmState, GraspCandidates, HoldingMoveState, HoldingMoveStatus, HoldingPose, MessageHeader};
 use collision_world::CollisionWorld;
 use motion_planner::benchmark_scene::{candidate, scene_world, sheet_grasp, standard_grasps, Q_BEHIND_SHEET};
-use motion_planner::{GraspTask, HoldingStep, TaskOutput, TaskState};
+use motion_planner::{GraspTask, TaskOutput, TaskState};
 
 fn config() -> CellConfig {
     cell_config::load_embedded_default().unwrap().config
@@ -34,53 +34,75 @@ fn state(q: [f64; 7], completed: u64, faults: u32) -> ArmState {
     s
 }
 
-fn trajectories(out: &[TaskOutput]) -> Vec<(ArmId, u64, usize)> {
+/// (id, points) of each grasping-arm trajectory in `out`.
+fn trajectories(out: &[TaskOutput]) -> Vec<(u64, usize)> {
     out.iter()
         .filter_map(|o| match o {
-            TaskOutput::Trajectory { arm, id, points } => Some((*arm, *id, points.len())),
+            TaskOutput::Trajectory { id, points } => Some((*id, points.len())),
             _ => None,
         })
         .collect()
 }
 
+/// (request, pose) of each holding-arm request in `out`.
+fn holding_requests(out: &[TaskOutput]) -> Vec<(u64, HoldingPose)> {
+    out.iter()
+        .filter_map(|o| match o {
+            TaskOutput::HoldingMove { request_id, pose } => Some((*request_id, *pose)),
+            _ => None,
+        })
+        .collect()
+}
+
+fn holding_status(request_id: u64, pose: HoldingPose, state: HoldingMoveState, detail: &str) -> HoldingMoveStatus {
+    HoldingMoveStatus::new(MessageHeader::new(1, 0), request_id, pose, state, 4.0, detail)
+}
+
+const S: u64 = 1_000_000_000;
+
 #[test]
 fn a_feasible_candidate_is_executed_and_completion_finishes_the_task() {
     let cfg = config();
     let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 100);
-    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[standard_grasps()[0]]));
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[standard_grasps()[0]]), 5 * S);
     let t = trajectories(&out);
     assert_eq!(t.len(), 1);
-    assert_eq!((t[0].0, t[0].1), (ArmId::Right, 100));
-    assert_eq!(task.moving_arm(), Some(ArmId::Right));
+    assert_eq!(t[0].0, 100);
+    assert!(task.executing_grasp());
     // Still running: nothing happens.
     assert!(task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), 6_000_000_000).is_empty());
     let done = task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 100, 0), 7_000_000_000);
     assert_eq!(task.state(), &TaskState::Finished(Ok(0)));
     assert!(matches!(&done[0], TaskOutput::Report { warning: false, message } if message.contains("complete")));
-    assert_eq!(task.moving_arm(), None);
+    assert!(!task.executing_grasp());
     // A finished task ignores further candidates.
-    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(9, &[standard_grasps()[1]])).is_empty());
+    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(9, &[standard_grasps()[1]]), 9 * S).is_empty());
 }
 
 #[test]
-fn infeasible_candidates_move_the_holding_arm_and_only_fresh_candidates_count() {
+fn infeasible_candidates_ask_the_supervisor_to_move_the_holding_arm_and_only_fresh_candidates_count() {
     let cfg = config();
     let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
     let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
-    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table]));
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table]), 5 * S);
     assert!(out.iter().any(|o| matches!(o, TaskOutput::Report { message, .. } if message.contains("candidate 0") && message.contains("table"))), "{out:?}");
-    assert_eq!(trajectories(&out), vec![(ArmId::Left, 1, trajectories(&out)[0].2)]);
-    assert_eq!(task.state(), &TaskState::MovingHoldingArm { step: HoldingStep::Near, id: 1 });
+    assert!(trajectories(&out).is_empty(), "the planner never moves the holding arm itself");
+    assert_eq!(holding_requests(&out), vec![(1, HoldingPose::Near)]);
+    assert_eq!(task.state(), &TaskState::MovingHoldingArm { step: HoldingPose::Near, request_id: 1, heard_ns: 5 * S });
     // Candidates while the holding arm moves are ignored.
-    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(6, &[standard_grasps()[0]])).is_empty());
-    task.on_arm_states(&state(cfg.holding.q_near, 1, 0), &state(Q_BEHIND_SHEET, 0, 0), 12_000_000_000);
-    assert_eq!(task.state(), &TaskState::AwaitingCandidates { step: HoldingStep::Near, after_ns: Some(12_000_000_000) });
+    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(6, &[standard_grasps()[0]]), 6 * S).is_empty());
+    // A status of another request (an earlier planner's) changes nothing.
+    assert!(task.on_holding_status(&holding_status(99, HoldingPose::Near, HoldingMoveState::Reached, ""), 7 * S).is_empty());
+    task.on_holding_status(&holding_status(1, HoldingPose::Near, HoldingMoveState::Moving, ""), 8 * S);
+    assert_eq!(task.state(), &TaskState::MovingHoldingArm { step: HoldingPose::Near, request_id: 1, heard_ns: 8 * S });
+    task.on_holding_status(&holding_status(1, HoldingPose::Near, HoldingMoveState::Reached, ""), 12 * S);
+    assert_eq!(task.state(), &TaskState::AwaitingCandidates { step: HoldingPose::Near, after_ns: Some(12 * S) });
     // A list from a frame taken before the move completed is stale, however late it arrives.
-    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_near), &list(12, &[in_table])).is_empty());
-    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_near), &list(13, &[in_table]));
-    assert_eq!(trajectories(&out)[0].0, ArmId::Left);
-    task.on_arm_states(&state(cfg.holding.q_far, 2, 0), &state(Q_BEHIND_SHEET, 0, 0), 20_000_000_000);
-    task.on_candidates(&world(&cfg, &cfg.holding.q_far), &list(21, &[in_table]));
+    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_near), &list(12, &[in_table]), 13 * S).is_empty());
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_near), &list(13, &[in_table]), 13 * S);
+    assert_eq!(holding_requests(&out), vec![(2, HoldingPose::Far)]);
+    task.on_holding_status(&holding_status(2, HoldingPose::Far, HoldingMoveState::Reached, ""), 20 * S);
+    task.on_candidates(&world(&cfg, &cfg.holding.q_far), &list(21, &[in_table]), 21 * S);
     match task.state() {
         TaskState::Finished(Err(e)) => assert!(e.contains("q_default, q_near or q_far"), "{e}"),
         other => panic!("{other:?}"),
@@ -88,16 +110,35 @@ fn infeasible_candidates_move_the_holding_arm_and_only_fresh_candidates_count() 
 }
 
 #[test]
+fn a_failed_or_unanswered_holding_move_ends_the_attempt() {
+    let cfg = config();
+    let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
+    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table]), 5 * S);
+    let out = task.on_holding_status(&holding_status(1, HoldingPose::Near, HoldingMoveState::Failed, "the holding arm faulted moving to q_near: tracking_error"), 6 * S);
+    assert!(matches!(&out[0], TaskOutput::Report { warning: true, .. }));
+    assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("could not move the holding arm to q_near") && e.contains("tracking_error")), "{:?}", task.state());
+
+    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table]), 5 * S);
+    let timeout = cfg.planner.holding_status_timeout_ns();
+    let states = (state(cfg.holding.q_default, 0, 0), state(Q_BEHIND_SHEET, 0, 0));
+    assert!(task.on_arm_states(&states.0, &states.1, 5 * S + timeout).is_empty());
+    task.on_arm_states(&states.0, &states.1, 5 * S + timeout + 1);
+    assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("no word from the supervisor") && e.contains("q_near")), "{:?}", task.state());
+}
+
+#[test]
 fn nothing_in_reach_fails_at_once_and_a_fault_ends_the_attempt() {
     let cfg = config();
     let far = nalgebra::Isometry3::translation(0.0, 0.9, 0.3);
     let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
-    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[far]));
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[far]), S);
     assert!(trajectories(&out).is_empty());
     assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("within reach")));
 
     let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
-    task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]));
+    task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]), S);
     let out = task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::TRACKING_ERROR), 0);
     assert!(matches!(&out[0], TaskOutput::Report { warning: true, .. }));
     assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("tracking")), "{:?}", task.state());
@@ -108,13 +149,13 @@ fn candidates_wait_while_an_arm_has_latched_faults() {
     let cfg = config();
     let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
     task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::COMMAND_TIMEOUT), 0);
-    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]));
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]), S);
     assert!(trajectories(&out).is_empty());
     assert!(matches!(&out[0], TaskOutput::Report { warning: true, message } if message.contains("command_timeout")), "{out:?}");
     // Reported once, not for every list.
-    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(2, &[standard_grasps()[0]])).is_empty());
+    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(2, &[standard_grasps()[0]]), 2 * S).is_empty());
     // Cleared: the next list is planned.
     task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), 0);
-    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(3, &[standard_grasps()[0]]));
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(3, &[standard_grasps()[0]]), 3 * S);
     assert_eq!(trajectories(&out).len(), 1);
 }

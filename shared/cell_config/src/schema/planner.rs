@@ -41,11 +41,19 @@ pub struct PlannerConfig {
     /// Fraction of the FR3 limits for the holding arm's moves between q_default,
     /// q_near and q_far, (0, 1]: slow, the cloth hangs from it.
     pub holding_limit_fraction: f64,
+    /// Milliseconds, 300..=10000: a requested holding-arm move fails when the
+    /// supervisor has said nothing about it for this long (it re-sends its status
+    /// every 100 ms while the arm moves).
+    pub holding_status_timeout_ms: u64,
 }
 
 impl PlannerConfig {
     /// [`Self::sample_period_ms`] in seconds.
     pub fn sample_period_s(&self) -> f64 {
         self.sample_period_ms as f64 / 1000.0
+    }
+    /// [`Self::holding_status_timeout_ms`] in nanoseconds (the unit of the contract's stamps).
+    pub fn holding_status_timeout_ns(&self) -> u64 {
+        self.holding_status_timeout_ms.saturating_mul(1_000_000)
     }
 }
