@@ -17,6 +17,8 @@ pub fn inspect(dir: &Path, json: bool) -> anyhow::Result<ExitCode> {
             let [r, p, w] = pose.euler_xyz;
             println!("grasp camera  position ({x:.4}, {y:.4}, {z:.4}) m, euler xyz ({r:.4}, {p:.4}, {w:.4}) rad");
         }
+        let [x0, y0, x1, y1] = report.crop;
+        println!("crop          x {x0}..{x1}, y {y0}..{y1} (robot-aware model input)");
         println!("missing       {}", if report.missing_files.is_empty() { "none".to_owned() } else { report.missing_files.join(", ") });
     }
     Ok(ExitCode::SUCCESS)

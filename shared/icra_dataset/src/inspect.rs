@@ -4,6 +4,7 @@ use serde::Serialize;
 
 use crate::error::DatasetError;
 use crate::pose::Pose;
+use crate::crop::observation_crop;
 use crate::sample::load_sample;
 
 /// What `cell dataset inspect <dir> --json` prints for one sample.
@@ -14,6 +15,8 @@ pub struct InspectReport {
     pub image_size: [u32; 2],
     pub grasp_pixel: Option<[f64; 2]>,
     pub grasp_pose_camera: Option<CameraPoseReport>,
+    /// The robot-aware crop of the grasp model's input, [x0, y0, x1, y1) pixels.
+    pub crop: [u32; 4],
     pub missing_files: Vec<String>,
 }
 
@@ -42,6 +45,7 @@ pub fn inspect(dir: &Path) -> Result<InspectReport, DatasetError> {
         image_size: [k.width, k.height],
         grasp_pixel: sample.grasp_pixel(),
         grasp_pose_camera: sample.grasp_pose_in_camera().map(CameraPoseReport::from),
+        crop: observation_crop(&sample.observation_start).as_array(),
         missing_files: sample.missing_files(),
     })
 }

@@ -6,6 +6,7 @@
 //! that names the file, and where it applies the field and the value.
 
 mod check;
+mod crop;
 mod depth;
 mod error;
 mod grasp;
@@ -19,6 +20,7 @@ mod pose;
 mod sample;
 
 pub use check::{check_dataset, CheckReport, Problem};
+pub use crop::{observation_crop, robot_aware_crop, Crop, ABOVE_GRIPPER_M};
 pub use depth::{load_depth, read_depth_tiff, DepthMap, DepthSource};
 pub use error::DatasetError;
 pub use grasp::{read_grasp, read_grasp_annotation_json, Grasp, GraspAnnotation};

@@ -127,3 +127,19 @@ fn unannotated_sample_has_no_grasp() {
     let report = inspect(&dir).unwrap();
     assert_eq!(report.grasp_pixel, None);
 }
+
+/// SPEC §2: the robot-aware crop keeps the cloth and its grasp; on every shared
+/// sample it contains the annotated grasp pixel and is a real crop (smaller than
+/// the image, larger than a sliver).
+#[test]
+fn robot_aware_crop_contains_the_annotated_grasp_on_all_samples() {
+    for dir in all_sample_dirs() {
+        let sample = load_sample(&dir).unwrap();
+        let crop = observation_crop(&sample.observation_start);
+        let k = &sample.observation_start.intrinsics;
+        let clicked = sample.grasp.as_ref().unwrap().annotation.clicked_point_frontal;
+        assert!(crop.contains(clicked), "{}: crop {crop:?} misses the grasp {clicked:?}", sample.name);
+        assert!(crop != Crop::full(k), "{}: crop fell back to the whole image", sample.name);
+        assert!(crop.x1 - crop.x0 > 200 && crop.y1 - crop.y0 > 200, "{}: crop {crop:?}", sample.name);
+    }
+}
