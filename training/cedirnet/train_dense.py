@@ -172,7 +172,7 @@ def train(command: str, argv: list[str]) -> Path:
                 iteration += 1
                 row = {"iteration": iteration, "loss": float(loss.detach()), "lr": scheduler.get_last_lr()[0], "seconds": round(time.time() - start, 2)}
                 row.update({t: parts.get(t, "") for t in loss_fn.terms})
-                row.update({f"log_sigma_{t}": float(loss_fn.log_sigma[t]) for t in loss_fn.terms})
+                row.update({f"log_sigma_{t}": float(loss_fn.log_sigma[t].detach()) for t in loss_fn.terms})
                 csv_log.writerow(row)
                 writer.add_scalar("loss/total", float(loss.detach()), iteration)
                 for t, v in parts.items():
