@@ -13,7 +13,8 @@ from PIL import Image
 
 from .augment import BACKGROUND_DEPTH_M, AugmentSettings, colour_jitter, flip_and_rotate, replace_background, scaled_window
 from .fields import box_mask, centre_fields, centre_ignore_mask
-from .icra_dataset import IcraSample, depth_encoding
+from .geometry import Pose, euler_xyz_from_rotation, rotation_from_euler_xyz
+from .icra_dataset import GraspLabel, IcraSample, depth_encoding
 from .vicos_dataset import TowelImage
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
@@ -34,12 +35,22 @@ class Example:
     angles: np.ndarray  # (N, A) radians: roll, pitch, yaw (6dof) or the in-image angle (3dof)
 
 
+def canonical_euler(label: GraspLabel, world_from_camera: Pose) -> np.ndarray:
+    """The grasp's camera-frame Euler angles with its Y axis up in the world: SPEC §3's
+    older samples annotate Y = world -Z, the newer ones +Z; the parallel gripper turned
+    by pi about its approach axis is the same grasp, so training sees one convention."""
+    rotation = rotation_from_euler_xyz(*label.euler_camera)
+    if (world_from_camera.rotation @ rotation)[2, 1] < 0:
+        rotation = rotation @ np.diag([-1.0, -1.0, 1.0])
+    return np.array(euler_xyz_from_rotation(rotation))
+
+
 def from_icra(sample: IcraSample, variant: str) -> Example:
     depth_channel = None
     if sample.depth is not None:
         depth_channel = depth_encoding(sample.depth, sample.intrinsics, sample.world_from_camera, sample.left_tcp_world)
     points = np.array([g.pixel for g in sample.grasps])
-    euler = np.array([g.euler_camera for g in sample.grasps])
+    euler = np.array([canonical_euler(g, sample.world_from_camera) for g in sample.grasps])
     angles = euler if variant == "6dof" else euler[:, 2:3]
     return Example(sample.name, sample.image, depth_channel, sample.depth, sample.mask, sample.crop, points, angles)
 

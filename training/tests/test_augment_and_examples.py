@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from cedirnet.augment import AugmentSettings, colour_jitter, flip_and_rotate, scaled_window
-from cedirnet.examples import MAX_POINTS, from_icra, training_example
+from cedirnet.examples import MAX_POINTS, canonical_euler, from_icra, training_example
+from cedirnet.geometry import euler_xyz_from_rotation, rotation_from_euler_xyz
 from cedirnet.icra_dataset import load_icra_sample
 
 
@@ -48,6 +49,41 @@ def test_an_example_carries_the_grasp_at_model_scale(sample_copy):
     # The field points at the grasp, the orientation target is its angles.
     px, py = int(expected[0]), int(expected[1])
     assert t["c"][0, py, max(px - 8, 0)] > 0.99
-    roll = sample.grasps[0].euler_camera[0]
+    roll = canonical_euler(sample.grasps[0], sample.world_from_camera)[0]
     assert math.isclose(float(t["orientation"][0, py, px]), math.sin(roll), abs_tol=1e-6)
     assert bool(t["box"][0, py, px]) and not bool(t["direction_valid"][0, py, px])
+
+
+def test_background_randomisation_keeps_the_cloth_by_mask_or_by_depth(sample_copy):
+    sample = load_icra_sample(sample_copy)
+    ex = from_icra(sample, "6dof")
+    h, w = ex.image.shape[:2]
+    ex.mask = np.zeros((h, w), bool)
+    ex.mask[:, : w // 2] = True  # "cloth" on the left half
+    ex.depth_m = np.full((h, w), 2.0, np.float32)
+    ex.depth_m[: h // 2] = 1.0  # near on the upper half
+    green = np.zeros((10, 10, 3), np.uint8)
+    green[..., 1] = 255
+    always = AugmentSettings(colour_p=0.0, scale_range=(1.0, 1.0), background_p=1.0)
+    by = {}
+    for seed in range(20):
+        t = training_example(ex, (64, 64), False, always, np.random.default_rng(seed), [green])
+        image = t["input"].numpy()
+        replaced = image[1] > 2.0  # normalised green channel of pure green
+        # The crop window splits at column 31 (mask) and row 43 (depth) of 64.
+        left, top = replaced[:, :28].mean(), replaced[:40].mean()
+        by["mask" if left < 0.05 and replaced[:, 36:].mean() > 0.95 else "depth" if top < 0.05 and replaced[48:].mean() > 0.95 else "other"] = True
+    assert by.get("mask") and by.get("depth") and not by.get("other"), by
+
+
+def test_both_annotation_conventions_give_the_same_training_angles(sample_copy):
+    sample = load_icra_sample(sample_copy)
+    label = sample.grasps[0]
+    world = sample.world_from_camera.rotation
+    raw = rotation_from_euler_xyz(*label.euler_camera)
+    canonical = rotation_from_euler_xyz(*canonical_euler(label, sample.world_from_camera))
+    # This sample annotates Y = world -Z (SPEC §3); training sees Y = world +Z, same approach axis.
+    assert (world @ raw)[2, 1] < 0 < (world @ canonical)[2, 1]
+    assert np.allclose(raw[:, 2], canonical[:, 2]) and np.allclose(raw[:, 0], -canonical[:, 0])
+    flipped = type(label)(label.pixel, np.array(euler_xyz_from_rotation(canonical)), label.position_camera, label.grasp_depth)
+    assert np.allclose(canonical_euler(flipped, sample.world_from_camera), canonical_euler(label, sample.world_from_camera))
