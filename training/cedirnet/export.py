@@ -53,7 +53,8 @@ def export_dense(checkpoint: Path, out: Path, metrics: dict | None = None, comma
             }
         ],
         "outputs": [{"name": "fields", "shape": [1, len(model.channels), h, w], "dtype": "float32", "channels": model.channels}],
-        "training": {k: config[k] for k in ("command", "data", "format", "examples", "iterations", "batch", "lr", "seed", "argv")},
+        "training": {k: config[k] for k in ("command", "data", "format", "examples", "iterations", "batch", "lr", "seed", "argv")}
+        | {"checkpoint_iteration": torch.load(checkpoint, map_location="cpu", weights_only=False)["iteration"]},
         "metrics": metrics,
         "parity_max_abs_diff": difference,
         "command": command or "python -m cedirnet export " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
