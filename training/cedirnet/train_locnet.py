@@ -177,7 +177,7 @@ def train(args: argparse.Namespace, argv: list[str]) -> dict:
         log = csv.writer(log_file)
         if new_log:
             log.writerow(["iteration", "loss", "lr", "elapsed_s"])
-        bar = tqdm(loader, total=stop - start, initial=0, desc="train-locnet", mininterval=5.0, file=sys.stderr)
+        bar = tqdm(loader, total=stop, initial=start, desc="train-locnet", mininterval=5.0, file=sys.stderr)
         for batch in bar:
             lr = optimizer.param_groups[0]["lr"]
             loss = locnet_loss(model.forward_raw(batch["input"]), batch["target"], kind=args.loss, margin=args.margin)
