@@ -131,10 +131,7 @@ fn run(ports: &Ports, config: &CellConfig, stop: &AtomicBool) {
             let fresh = |s: &Option<ArmState>| s.filter(|s| s.header.age_ns(now) <= ARM_STATE_MAX_AGE_NS);
             match (fresh(&latest[0]), fresh(&latest[1])) {
                 (Some(left), Some(right)) => {
-                    let mut world = base_world.clone();
-                    world.set_arm_configuration(ArmId::Left, &left.q);
-                    world.set_arm_configuration(ArmId::Right, &right.q);
-                    outputs.extend(mover.on_request(request.request_id, pose, &world, &left, now));
+                    outputs.extend(mover.on_request(request.request_id, pose, &base_world.with_arms_at(&left.q, &right.q), &left, now));
                 }
                 _ => outputs.push(MoverOutput::Status {
                     request_id: request.request_id,

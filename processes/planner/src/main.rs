@@ -133,9 +133,7 @@ fn run(args: Args) -> anyhow::Result<()> {
             let fresh = |s: &Option<ArmState>| s.filter(|s| s.header.age_ns(now) <= ARM_STATE_MAX_AGE_NS);
             match (fresh(&latest[0]), fresh(&latest[1])) {
                 (Some(left), Some(right)) => {
-                    let mut world = base_world.clone();
-                    world.set_arm_configuration(ArmId::Left, &left.q);
-                    world.set_arm_configuration(ArmId::Right, &right.q);
+                    let mut world = base_world.with_arms_at(&left.q, &right.q);
                     if let Some(d) = &depth {
                         let cloth = cloth_from_depth(&d.image(), &cloth_config, &[world.posed_arm(ArmId::Left), world.posed_arm(ArmId::Right)]);
                         world.set_cloth(cloth);

@@ -151,6 +151,14 @@ impl CollisionWorld {
         self.arms[i] = PosedArm::new(&self.bases[i], q, self.padding_m);
     }
 
+    /// This world with both arms where they were measured.
+    pub fn with_arms_at(&self, left: &Joints, right: &Joints) -> Self {
+        let mut world = self.clone();
+        world.set_arm_configuration(ArmId::Left, left);
+        world.set_arm_configuration(ArmId::Right, right);
+        world
+    }
+
     pub fn arm_configuration(&self, arm: ArmId) -> &Joints {
         &self.q[slot(arm)]
     }
