@@ -110,6 +110,21 @@ def _trim_log(log_path: Path, upto: int) -> None:
         csv.writer(f).writerows(kept)
 
 
+def log_wall_s(log_path: Path) -> float:
+    """Training wall time summed over the resumed segments of a log (elapsed_s restarts
+    at each resume; work lost after the last checkpoint of a killed run is not counted)."""
+    if not log_path.exists():
+        return 0.0
+    with log_path.open() as f:
+        elapsed = [float(r["elapsed_s"]) for r in csv.DictReader(f)]
+    total, last = 0.0, 0.0
+    for e in elapsed:
+        if e < last:
+            total += last
+        last = e
+    return round(total + last, 1)
+
+
 def evaluate(model: LocNet, images: int, seed: int, size: int, config=TRAIN_CONFIG, threshold: float = THRESHOLD, max_dist: float = MAX_DIST_PX, batch: int = 4) -> dict:
     """Held-out F1 at max_dist px: per-image P/R/F1 averaged over `images` samples."""
     data = LocNetDataset(images, seed, size, config)
@@ -203,7 +218,7 @@ def train(args: argparse.Namespace, argv: list[str]) -> dict:
         writer.close()
         return {"iteration": iteration, "train_wall_s": round(train_s, 1)}
 
-    metrics = {"iteration": iteration, "train_wall_s": round(train_s, 1)}
+    metrics = {"iteration": iteration, "train_wall_s": log_wall_s(log_path), "last_segment_wall_s": round(train_s, 1)}
     if args.eval_images > 0:
         t1 = time.time()
         metrics.update(evaluate_all(model, args.eval_images, args.eval_seed, args.eval_size))
@@ -325,6 +340,8 @@ def cmd_export(args: argparse.Namespace, argv: list[str]) -> dict:
     model, ckpt = _load(ckpt_path)
     metrics_path = Path(args.metrics) if args.metrics else ckpt_path.parent / "metrics.json"
     metrics = json.loads(metrics_path.read_text()) if metrics_path.exists() else {"iteration": ckpt["iteration"]}
+    if "last_segment_wall_s" not in metrics:  # metrics.json of a run before train_wall_s summed the segments
+        metrics["train_wall_s"] = log_wall_s(ckpt_path.parent / "log.csv")
     command = metrics.get("command", "") + " && " + _command(argv) if metrics.get("command") else _command(argv)
     return export(model, Path(args.onnx), ckpt.get("args", {}), metrics, command)
 

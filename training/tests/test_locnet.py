@@ -169,3 +169,10 @@ def test_resume_continues_at_the_saved_iteration(tmp_path, capsys):
     for k, v in ckpt["model"].items():
         if v.is_floating_point():
             torch.testing.assert_close(v, full_sd[k], rtol=1e-3, atol=1e-5)
+
+
+def test_log_wall_time_sums_resumed_segments(tmp_path):
+    log = tmp_path / "log.csv"
+    log.write_text("iteration,loss,lr,elapsed_s\n1,1,1,2.0\n2,1,1,4.0\n3,1,1,1.5\n4,1,1,3.0\n")
+    assert train_locnet.log_wall_s(log) == pytest.approx(7.0)
+    assert train_locnet.log_wall_s(tmp_path / "missing.csv") == 0.0

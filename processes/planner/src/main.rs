@@ -107,6 +107,10 @@ fn run(args: Args) -> anyhow::Result<()> {
             }
         }
         let mut outputs = Vec::new();
+        // States first: whether the arms are ready decides what candidates may start.
+        if let (Some(left), Some(right)) = (&latest[0], &latest[1]) {
+            outputs.extend(task.on_arm_states(left, right, clock::monotonic_ns()));
+        }
         while let Some(sample) = holding_status.receive().context("receiving holding-arm status")? {
             match sample.payload().validate() {
                 Ok(_) => outputs.extend(task.on_holding_status(sample.payload(), clock::monotonic_ns())),
@@ -142,9 +146,6 @@ fn run(args: Args) -> anyhow::Result<()> {
                 }
                 _ => tracing::warn!("candidates skipped: no fresh state of both arms (a torque loop down?)"),
             }
-        }
-        if let (Some(left), Some(right)) = (&latest[0], &latest[1]) {
-            outputs.extend(task.on_arm_states(left, right, clock::monotonic_ns()));
         }
         for output in outputs {
             match output {

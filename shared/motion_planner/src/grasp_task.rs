@@ -14,7 +14,7 @@
 //! the planner moves only the grasping arm.
 
 use cell_config::{HoldingConfig, PlannerConfig};
-use cell_contract::{arm_faults, ArmId, ArmState, GraspCandidates, HoldingMoveState, HoldingMoveStatus, HoldingPose, TrajectoryPoint};
+use cell_contract::{arm_faults, commander_flags, ArmId, ArmState, GraspCandidates, HoldingMoveState, HoldingMoveStatus, HoldingPose, TrajectoryPoint};
 use collision_world::CollisionWorld;
 
 use crate::grasp_selection::select_grasp;
@@ -54,6 +54,10 @@ pub struct GraspTask {
     /// while either arm has any (the torque loop would reject it until cleared).
     faults: [u32; 2],
     reported_faults: [u32; 2],
+    /// The grasping arm hears the supervisor's keepalives: without them its torque
+    /// loop rejects a trajectory (a cell still starting, a supervisor gone).
+    supervisor_heard: bool,
+    reported_no_supervisor: bool,
 }
 
 impl GraspTask {
@@ -66,6 +70,8 @@ impl GraspTask {
             next_id: first_trajectory_id,
             faults: [0; 2],
             reported_faults: [0; 2],
+            supervisor_heard: false,
+            reported_no_supervisor: false,
         }
     }
 
@@ -110,6 +116,13 @@ impl GraspTask {
                     message: format!("candidates ignored until the arms' faults are cleared (left: [{}], right: [{}])", names(self.faults[0]), names(self.faults[1])),
                 });
                 self.reported_faults = self.faults;
+            }
+            return out;
+        }
+        if !self.supervisor_heard {
+            if !self.reported_no_supervisor {
+                out.push(TaskOutput::Report { warning: true, message: "candidates ignored until the grasping arm hears the supervisor's keepalives".into() });
+                self.reported_no_supervisor = true;
             }
             return out;
         }
@@ -172,6 +185,10 @@ impl GraspTask {
     pub fn on_arm_states(&mut self, left: &ArmState, right: &ArmState, now_ns: u64) -> Vec<TaskOutput> {
         let mut out = Vec::new();
         self.faults = [left.fault_flags, right.fault_flags];
+        self.supervisor_heard = right.commanders & commander_flags::SUPERVISOR != 0;
+        if self.supervisor_heard {
+            self.reported_no_supervisor = false;
+        }
         if self.faults == [0; 2] {
             self.reported_faults = [0; 2];
         }

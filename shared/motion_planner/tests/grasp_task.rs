@@ -1,7 +1,7 @@
 //! The planner process's state machine, event by event, on the benchmark scene.
 
 use cell_config::CellConfig;
-use cell_contract::{arm_faults, ArmId, ArmState, GraspCandidates, HoldingMoveState, HoldingMoveStatus, HoldingPose, MessageHeader};
+use cell_contract::{arm_faults, commander_flags, ArmId, ArmState, GraspCandidates, HoldingMoveState, HoldingMoveStatus, HoldingPose, MessageHeader};
 use collision_world::CollisionWorld;
 use motion_planner::benchmark_scene::{candidate, scene_world, sheet_grasp, standard_grasps, Q_BEHIND_SHEET};
 use motion_planner::{GraspTask, TaskOutput, TaskState};
@@ -26,12 +26,21 @@ fn list(frame: u64, poses: &[nalgebra::Isometry3<f64>]) -> GraspCandidates {
     c
 }
 
+/// A state whose torque loop hears the supervisor.
 fn state(q: [f64; 7], completed: u64, faults: u32) -> ArmState {
     let mut s = ArmState::zeroed();
+    s.commanders = commander_flags::SUPERVISOR;
     s.q = q;
     s.completed_trajectory_id = completed;
     s.fault_flags = faults;
     s
+}
+
+/// A task that has seen both arms, their torque loops hearing the supervisor.
+fn ready_task(cfg: &CellConfig, first_id: u64) -> GraspTask {
+    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, first_id);
+    task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), 0);
+    task
 }
 
 /// (id, points) of each grasping-arm trajectory in `out`.
@@ -63,7 +72,7 @@ const S: u64 = 1_000_000_000;
 #[test]
 fn a_feasible_candidate_is_executed_and_completion_finishes_the_task() {
     let cfg = config();
-    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 100);
+    let mut task = ready_task(&cfg, 100);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[standard_grasps()[0]]), 5 * S);
     let t = trajectories(&out);
     assert_eq!(t.len(), 1);
@@ -82,7 +91,7 @@ fn a_feasible_candidate_is_executed_and_completion_finishes_the_task() {
 #[test]
 fn infeasible_candidates_ask_the_supervisor_to_move_the_holding_arm_and_only_fresh_candidates_count() {
     let cfg = config();
-    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    let mut task = ready_task(&cfg, 1);
     let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table]), 5 * S);
     assert!(out.iter().any(|o| matches!(o, TaskOutput::Report { message, .. } if message.contains("candidate 0") && message.contains("table"))), "{out:?}");
@@ -113,13 +122,13 @@ fn infeasible_candidates_ask_the_supervisor_to_move_the_holding_arm_and_only_fre
 fn a_failed_or_unanswered_holding_move_ends_the_attempt() {
     let cfg = config();
     let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
-    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    let mut task = ready_task(&cfg, 1);
     task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table]), 5 * S);
     let out = task.on_holding_status(&holding_status(1, HoldingPose::Near, HoldingMoveState::Failed, "the holding arm faulted moving to q_near: tracking_error"), 6 * S);
     assert!(matches!(&out[0], TaskOutput::Report { warning: true, .. }));
     assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("could not move the holding arm to q_near") && e.contains("tracking_error")), "{:?}", task.state());
 
-    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    let mut task = ready_task(&cfg, 1);
     task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table]), 5 * S);
     let timeout = cfg.planner.holding_status_timeout_ns();
     let states = (state(cfg.holding.q_default, 0, 0), state(Q_BEHIND_SHEET, 0, 0));
@@ -132,12 +141,12 @@ fn a_failed_or_unanswered_holding_move_ends_the_attempt() {
 fn nothing_in_reach_fails_at_once_and_a_fault_ends_the_attempt() {
     let cfg = config();
     let far = nalgebra::Isometry3::translation(0.0, 0.9, 0.3);
-    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    let mut task = ready_task(&cfg, 1);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[far]), S);
     assert!(trajectories(&out).is_empty());
     assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("within reach")));
 
-    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    let mut task = ready_task(&cfg, 1);
     task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]), S);
     let out = task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::TRACKING_ERROR), 0);
     assert!(matches!(&out[0], TaskOutput::Report { warning: true, .. }));
@@ -147,7 +156,7 @@ fn nothing_in_reach_fails_at_once_and_a_fault_ends_the_attempt() {
 #[test]
 fn candidates_wait_while_an_arm_has_latched_faults() {
     let cfg = config();
-    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    let mut task = ready_task(&cfg, 1);
     task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, arm_faults::COMMAND_TIMEOUT), 0);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]), S);
     assert!(trajectories(&out).is_empty());
@@ -156,6 +165,25 @@ fn candidates_wait_while_an_arm_has_latched_faults() {
     assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(2, &[standard_grasps()[0]]), 2 * S).is_empty());
     // Cleared: the next list is planned.
     task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), 0);
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(3, &[standard_grasps()[0]]), 3 * S);
+    assert_eq!(trajectories(&out).len(), 1);
+}
+
+
+#[test]
+fn candidates_wait_until_the_grasping_arm_hears_the_supervisor() {
+    // A cell still starting: the torque loop would reject a trajectory without the
+    // supervisor's keepalives, and the task would wait for it forever.
+    let cfg = config();
+    let mut task = GraspTask::new(cfg.planner.clone(), &cfg.holding, 1);
+    let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(1, &[standard_grasps()[0]]), S);
+    assert!(trajectories(&out).is_empty());
+    assert!(matches!(&out[0], TaskOutput::Report { warning: true, message } if message.contains("supervisor's keepalives")), "{out:?}");
+    let mut silent = state(Q_BEHIND_SHEET, 0, 0);
+    silent.commanders = 0;
+    task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &silent, S);
+    assert!(task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(2, &[standard_grasps()[0]]), 2 * S).is_empty(), "reported once");
+    task.on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), 3 * S);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(3, &[standard_grasps()[0]]), 3 * S);
     assert_eq!(trajectories(&out).len(), 1);
 }
