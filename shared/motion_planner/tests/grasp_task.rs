@@ -187,3 +187,28 @@ fn candidates_wait_until_the_grasping_arm_hears_the_supervisor() {
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(3, &[standard_grasps()[0]]), 3 * S);
     assert_eq!(trajectories(&out).len(), 1);
 }
+
+
+#[test]
+fn a_grasp_the_torque_loop_never_starts_or_stops_early_ends_the_attempt() {
+    use motion_planner::holding_move::TAKE_OVER_NS;
+    let cfg = config();
+    let left = state(cfg.holding.q_default, 0, 0);
+    // Rejected: never reported as the active trajectory.
+    let mut task = ready_task(&cfg, 100);
+    task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[standard_grasps()[0]]), 5 * S);
+    assert!(task.on_arm_states(&left, &state(Q_BEHIND_SHEET, 0, 0), 5 * S + TAKE_OVER_NS).is_empty());
+    task.on_arm_states(&left, &state(Q_BEHIND_SHEET, 0, 0), 5 * S + TAKE_OVER_NS + 1);
+    assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("did not start the grasp")), "{:?}", task.state());
+    // Taken, then gone without completing (an operator's stop).
+    let mut task = ready_task(&cfg, 100);
+    task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[standard_grasps()[0]]), 5 * S);
+    let mut running = state(Q_BEHIND_SHEET, 0, 0);
+    running.trajectory_id = 100;
+    task.on_arm_states(&left, &running, 6 * S);
+    assert!(task.executing_grasp());
+    let mut stopping = state(Q_BEHIND_SHEET, 0, 0);
+    stopping.mode = cell_contract::ArmMode::Stopping as u32;
+    task.on_arm_states(&left, &stopping, 7 * S);
+    assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("stopped before the end of the grasp (now stopping)")), "{:?}", task.state());
+}
