@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from PIL import Image
 from torch.utils.data import DataLoader, Dataset
 from tqdm import tqdm
 
@@ -51,7 +52,7 @@ class ExampleDataset(Dataset):
     def __init__(self, examples: list[Example], size: tuple[int, int], depth_input: bool, settings: AugmentSettings, seed: int):
         self.examples, self.size, self.depth_input, self.settings, self.seed = examples, size, depth_input, settings, seed
         self.epoch = 0
-        self.backgrounds = [np.asarray(__import__("PIL.Image").Image.open(p).convert("RGB")) for p in settings.backgrounds[:200]]
+        self.backgrounds = [np.asarray(Image.open(p).convert("RGB")) for p in settings.backgrounds[:200]]
 
     def __len__(self) -> int:
         return len(self.examples)

@@ -17,13 +17,12 @@ use cell_ipc::{
     ArmCommandPublisher, ArmStateSubscriber, CellNode, HoldingRequestSubscriber, HoldingStatusPublisher, TrajectoryPublisher,
 };
 use collision_world::CollisionWorld;
+use motion_planner::holding_move::STATE_MAX_AGE_NS;
 use motion_planner::{HoldingArmMover, MoverOutput};
 
 /// Period of the service's loop: requests, arm states, keepalives (well inside the
 /// torque loop's command timeout).
 const TICK: Duration = Duration::from_millis(10);
-/// Arm states older than this are no basis for a plan.
-const ARM_STATE_MAX_AGE_NS: u64 = 100_000_000;
 
 pub struct HoldingArmService {
     stop: Arc<AtomicBool>,
@@ -128,7 +127,7 @@ fn run(ports: &Ports, config: &CellConfig, stop: &AtomicBool) {
                 }
             };
             tracing::info!(request_id = request.request_id, pose = pose.name(), "holding-arm move requested");
-            let fresh = |s: &Option<ArmState>| s.filter(|s| s.header.age_ns(now) <= ARM_STATE_MAX_AGE_NS);
+            let fresh = |s: &Option<ArmState>| s.filter(|s| s.header.age_ns(now) <= STATE_MAX_AGE_NS);
             match (fresh(&latest[0]), fresh(&latest[1])) {
                 (Some(left), Some(right)) => {
                     outputs.extend(mover.on_request(request.request_id, pose, &base_world.with_arms_at(&left.q, &right.q), &left, now));

@@ -62,13 +62,17 @@ impl HoldingMoveRequest {
                 expected: "> 0".into(),
             });
         }
-        HoldingPose::from_raw(self.pose).ok_or_else(|| ContractError::InvalidField {
-            message: "holding move request",
-            field: "pose",
-            value: self.pose.to_string(),
-            expected: "1 (q_default), 2 (q_near) or 3 (q_far)".into(),
-        })
+        pose_field(self.pose, "holding move request")
     }
+}
+
+fn pose_field(raw: u32, message: &'static str) -> Result<HoldingPose, ContractError> {
+    HoldingPose::from_raw(raw).ok_or_else(|| ContractError::InvalidField {
+        message,
+        field: "pose",
+        value: raw.to_string(),
+        expected: "1 (q_default), 2 (q_near) or 3 (q_far)".into(),
+    })
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -111,12 +115,7 @@ impl HoldingMoveStatus {
 
     pub fn validate(&self) -> Result<HoldingMoveState, ContractError> {
         self.header.validate()?;
-        HoldingPose::from_raw(self.pose).ok_or_else(|| ContractError::InvalidField {
-            message: "holding move status",
-            field: "pose",
-            value: self.pose.to_string(),
-            expected: "1 (q_default), 2 (q_near) or 3 (q_far)".into(),
-        })?;
+        pose_field(self.pose, "holding move status")?;
         HoldingMoveState::from_raw(self.state).ok_or_else(|| ContractError::InvalidField {
             message: "holding move status",
             field: "state",
