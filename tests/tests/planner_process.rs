@@ -69,7 +69,7 @@ fn the_planner_executes_the_best_feasible_candidate() {
     let end = right.latest().unwrap();
     assert_eq!(end.fault_flags, 0);
     // The TCP is at the grasp, moved grasp_depth_m along the grasp z-axis.
-    let tcp = cfg.arms.right.base.to_isometry() * motion_planner::transform_conversion::transform_to_isometry(&end.base_from_tcp.column_major);
+    let tcp = cfg.arms.right.base.to_isometry() * cell_contract::transform_conversion::transform_to_isometry(&end.base_from_tcp.column_major);
     let target = grasp.translation.vector + grasp.rotation * Vector3::new(0.0, 0.0, cfg.planner.grasp_depth_m);
     let miss = (tcp.translation.vector - target).norm();
     assert!(miss < 0.005, "TCP {miss:.4} m from the grasp");
@@ -162,7 +162,7 @@ fn the_shipped_cell_executes_a_replayed_annotated_grasp() {
     assert_eq!(end.fault_flags, 0);
     // At one of the samples' annotated grasps (the first feasible one), deepened.
     let cfg = cell_config::load_embedded_default().unwrap().config;
-    let tcp = cfg.arms.right.base.to_isometry() * motion_planner::transform_conversion::transform_to_isometry(&end.base_from_tcp.column_major);
+    let tcp = cfg.arms.right.base.to_isometry() * cell_contract::transform_conversion::transform_to_isometry(&end.base_from_tcp.column_major);
     let nearest = (0..10)
         .filter_map(|i| icra_dataset::read_grasp(&dataset.join(format!("sample_{i:06}/grasp"))).ok())
         .map(|g| {

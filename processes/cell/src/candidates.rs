@@ -12,7 +12,7 @@ use anyhow::Context;
 use cell_contract::{GraspCandidate, GraspCandidates, MessageHeader, MAX_GRASP_CANDIDATES};
 use cell_ipc::CellNode;
 use iceoryx2_bb_posix::signal::SignalHandler;
-use motion_planner::transform_conversion::isometry_to_transform;
+use cell_contract::transform_conversion::isometry_to_transform;
 
 /// The annotated grasps under `root`, as candidates (at most 64).
 pub fn dataset_candidates(root: &Path) -> anyhow::Result<Vec<GraspCandidate>> {

@@ -35,6 +35,9 @@ impl LiveView {
             }
             if p.received > 0 {
                 line.push_str(&format!(" in {:.1}/s gaps {} rejected {}", rate(p.received, recv0), p.sequence_gaps, p.rejected));
+                if p.skipped > 0 {
+                    line.push_str(&format!(" skipped {}", p.skipped));
+                }
             }
             if p.restarts > 0 {
                 line.push_str(&format!(" restarts {}", p.restarts));

@@ -15,7 +15,7 @@ use cell_contract::ArmId;
 use collision_world::{ClothContact, CollisionWorld};
 use fr3_model::Joints;
 use motion_planner::grasp_selection::{closest_free_ik, planning_world};
-use motion_planner::transform_conversion::transform_to_isometry;
+use cell_contract::transform_conversion::transform_to_isometry;
 use motion_planner::plan_motion;
 use nalgebra::Isometry3;
 use serde_json::{json, Value};

@@ -42,6 +42,7 @@ pub fn run(cell: &str, as_json: bool) -> anyhow::Result<ExitCode> {
                 "received": p.received,
                 "rejected": p.rejected,
                 "sequence_gaps": p.sequence_gaps,
+                "skipped": p.skipped,
                 "detail": p.detail.as_str(),
             })
         })
@@ -77,7 +78,7 @@ pub fn run(cell: &str, as_json: bool) -> anyhow::Result<ExitCode> {
         println!("cell {cell}: supervisor pid {}, up {:.1} s", status.supervisor_pid, status.uptime_ms as f64 / 1000.0);
         for p in report["processes"].as_array().into_iter().flatten() {
             println!(
-                "  {:<12} {:<10} pid {:<8} restarts {:<3} heartbeat {} ms  pub {} recv {} rejected {} gaps {}  {}",
+                "  {:<12} {:<10} pid {:<8} restarts {:<3} heartbeat {} ms  pub {} recv {} rejected {} gaps {} skipped {}  {}",
                 p["name"].as_str().unwrap_or(""),
                 p["state"].as_str().unwrap_or(""),
                 p["pid"],
@@ -87,6 +88,7 @@ pub fn run(cell: &str, as_json: bool) -> anyhow::Result<ExitCode> {
                 p["received"],
                 p["rejected"],
                 p["sequence_gaps"],
+                p["skipped"],
                 p["detail"].as_str().unwrap_or("")
             );
         }

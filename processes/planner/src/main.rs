@@ -18,7 +18,7 @@ use cell_process::{systemd, ProcessArgs};
 use clap::Parser;
 use collision_world::{cloth_from_depth, CollisionWorld, DepthSnapshot};
 use iceoryx2_bb_posix::signal::SignalHandler;
-use motion_planner::transform_conversion::transform_to_isometry;
+use cell_contract::transform_conversion::transform_to_isometry;
 use motion_planner::{GraspTask, TaskOutput, TaskState};
 
 /// Period of the planner's loop: arm states, candidates, keepalives (well inside

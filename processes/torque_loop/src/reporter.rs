@@ -99,6 +99,7 @@ fn counters_of(shared: &LoopShared) -> HealthCounters {
         received: shared.inputs_received.load(Ordering::Relaxed),
         rejected: shared.inputs_rejected.load(Ordering::Relaxed),
         sequence_gaps: shared.missed_deadlines.load(Ordering::Relaxed),
+        skipped: 0,
         last_sequence: shared.ticks.load(Ordering::Relaxed),
     }
 }

@@ -42,6 +42,9 @@ pub struct HealthMessage {
     pub rejected: u64,
     /// Missing sequence numbers on its main input.
     pub sequence_gaps: u64,
+    /// Input messages received but deliberately not processed: a consumer slower
+    /// than its input takes the newest and skips the rest (inference).
+    pub skipped: u64,
     /// Last sequence number published (or received, for pure consumers).
     pub last_sequence: u64,
     pub detail: FixedString<128>,
@@ -59,6 +62,7 @@ impl HealthMessage {
             received: 0,
             rejected: 0,
             sequence_gaps: 0,
+            skipped: 0,
             last_sequence: 0,
             detail: FixedString::empty(),
         }

@@ -22,6 +22,7 @@ pub mod sequence_tracker;
 pub mod service_names;
 pub mod supervisor;
 pub mod trajectory;
+pub mod transform_conversion;
 pub mod version;
 
 pub use arm::{

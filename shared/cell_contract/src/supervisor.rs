@@ -50,6 +50,7 @@ pub struct ProcessStatus {
     pub received: u64,
     pub rejected: u64,
     pub sequence_gaps: u64,
+    pub skipped: u64,
     /// Last warning or error the process reported.
     pub detail: FixedString<128>,
 }

@@ -1,7 +1,7 @@
 use core::fmt::Debug;
 
 use cell_contract::{
-    qos::ServiceQos, ArmCommand, ArmId, ArmState, FrameHeader, GraspCandidates, GripperCommand, HealthMessage, HoldingMoveRequest, HoldingMoveStatus,
+    qos::ServiceQos, ArmCommand, ArmId, ArmState, FieldsHeader, FrameHeader, GraspCandidates, GripperCommand, HealthMessage, HoldingMoveRequest, HoldingMoveStatus,
     JointTrajectory, ServiceNames,
     SupervisorStatus,
     CONTRACT_VERSION, CONTRACT_VERSION_ATTRIBUTE, FRAME_PAYLOAD_ALIGNMENT,
@@ -21,6 +21,8 @@ use crate::IpcError;
 
 pub type FramePublisher = Publisher<ipc::Service, [u8], FrameHeader>;
 pub type FrameSubscriber = Subscriber<ipc::Service, [u8], FrameHeader>;
+pub type FieldsPublisher = Publisher<ipc::Service, [f32], FieldsHeader>;
+pub type FieldsSubscriber = Subscriber<ipc::Service, [f32], FieldsHeader>;
 pub type HealthPublisher = Publisher<ipc::Service, HealthMessage, ()>;
 pub type HealthSubscriber = Subscriber<ipc::Service, HealthMessage, ()>;
 pub type StatusPublisher = Publisher<ipc::Service, SupervisorStatus, ()>;
@@ -47,6 +49,7 @@ const ARM_STATE_QOS: ServiceQos = ServiceQos::arm_state();
 const TRAJECTORY_QOS: ServiceQos = ServiceQos::trajectory();
 const ARM_COMMAND_QOS: ServiceQos = ServiceQos::arm_command();
 const CANDIDATES_QOS: ServiceQos = ServiceQos::candidates();
+const FIELDS_QOS: ServiceQos = ServiceQos::fields();
 /// A restarted planner or supervisor reads the other's last word at once.
 const HOLDING_QOS: ServiceQos = ServiceQos::latest_value(4);
 
@@ -118,6 +121,37 @@ impl CellNode {
         self.frame_service(qos)?
             .subscriber_builder()
             .buffer_size(qos.subscriber_buffer)
+            .create()
+            .map_err(|e| port_error(&name, "create subscriber", e))
+    }
+
+    /// The dense fields service: `[f32]` planes with a [`FieldsHeader`] user header.
+    fn fields_service(&self) -> Result<PubSubFactory<ipc::Service, [f32], FieldsHeader>, IpcError> {
+        let name = self.names.inference_fields();
+        let builder = self.node.service_builder(&service_name(&name)?).publish_subscribe::<[f32]>().user_header::<FieldsHeader>();
+        apply_qos(builder, &FIELDS_QOS)
+            .open_or_create_with_attributes(&contract_verifier())
+            .map_err(|e| open_error(&name, e))
+    }
+
+    /// A fields publisher whose samples hold up to `max_values` f32 (the model's
+    /// output size, known at start), preallocated.
+    pub fn fields_publisher(&self, max_values: usize) -> Result<FieldsPublisher, IpcError> {
+        let name = self.names.inference_fields();
+        self.fields_service()?
+            .publisher_builder()
+            .initial_max_slice_len(max_values)
+            .allocation_strategy(AllocationStrategy::Static)
+            .max_loaned_samples(FIELDS_QOS.publisher_max_loans)
+            .create()
+            .map_err(|e| port_error(&name, "create publisher", e))
+    }
+
+    pub fn fields_subscriber(&self) -> Result<FieldsSubscriber, IpcError> {
+        let name = self.names.inference_fields();
+        self.fields_service()?
+            .subscriber_builder()
+            .buffer_size(FIELDS_QOS.subscriber_buffer)
             .create()
             .map_err(|e| port_error(&name, "create subscriber", e))
     }

@@ -55,3 +55,39 @@ pub fn drain_frames(
         }
     }
 }
+
+/// The newest pending frame, still in shared memory, and what was passed over to
+/// reach it.
+pub struct NewestFrame {
+    pub sample: iceoryx2::sample::Sample<iceoryx2::prelude::ipc::Service, [u8], FrameHeader>,
+    /// Older pending frames received and released unread.
+    pub passed_over: usize,
+}
+
+impl NewestFrame {
+    /// The frame, validated against the contract.
+    pub fn view(&self) -> Result<FrameView<'_>, cell_contract::ContractError> {
+        FrameView::new(self.sample.user_header(), self.sample.payload())
+    }
+}
+
+/// Receives pending frames until the queue is empty and keeps only the last: a
+/// consumer slower than the camera works on the newest frame. One frame is borrowed
+/// at a time (the frame QoS allows one), so each older one is released before its
+/// successor is taken.
+pub fn receive_newest_frame(subscriber: &FrameSubscriber) -> Result<Option<NewestFrame>, IpcError> {
+    let err = |operation, e: &dyn core::fmt::Debug| IpcError::Service {
+        service: "camera/frame".into(),
+        operation,
+        reason: format!("{e:?}"),
+    };
+    let mut passed_over = 0;
+    loop {
+        let Some(sample) = subscriber.receive().map_err(|e| err("receive", &e))? else { return Ok(None) };
+        if subscriber.has_samples().map_err(|e| err("has_samples", &e))? {
+            passed_over += 1;
+            continue;
+        }
+        return Ok(Some(NewestFrame { sample, passed_over }));
+    }
+}

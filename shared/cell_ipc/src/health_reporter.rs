@@ -9,6 +9,7 @@ pub struct HealthCounters {
     pub received: u64,
     pub rejected: u64,
     pub sequence_gaps: u64,
+    pub skipped: u64,
     pub last_sequence: u64,
 }
 
@@ -49,6 +50,7 @@ impl HealthReporter {
         message.received = c.received;
         message.rejected = c.rejected;
         message.sequence_gaps = c.sequence_gaps;
+        message.skipped = c.skipped;
         message.last_sequence = c.last_sequence;
         message.detail = cell_contract::FixedString::new(detail);
         self.sequence += 1;

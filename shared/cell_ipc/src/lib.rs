@@ -13,11 +13,11 @@ mod trajectory_io;
 
 pub use cell_node::{
     ArmCommandPublisher, CandidatesPublisher, CandidatesSubscriber, HoldingRequestPublisher, HoldingRequestSubscriber, HoldingStatusPublisher, HoldingStatusSubscriber, ArmCommandSubscriber, ArmStatePublisher, ArmStateSubscriber, GripperCommandPublisher,
-    GripperCommandSubscriber, TrajectoryPublisher, TrajectorySubscriber, CellNode, ControlListener, ControlNotifier, FramePublisher, FrameSubscriber, HealthPublisher,
+    GripperCommandSubscriber, TrajectoryPublisher, TrajectorySubscriber, CellNode, ControlListener, ControlNotifier, FieldsPublisher, FieldsSubscriber, FramePublisher, FrameSubscriber, HealthPublisher,
     HealthSubscriber, StatusPublisher, StatusSubscriber,
 };
 pub use error::IpcError;
-pub use frame_io::{drain_frames, publish_frame};
+pub use frame_io::{drain_frames, publish_frame, receive_newest_frame, NewestFrame};
 pub use health_reporter::{HealthCounters, HealthReporter};
 pub use node_hygiene::{cleanup_dead_nodes, list_cell_nodes, NodeEntry, NodeLiveness};
 pub use service_listing::{list_cell_services, ServiceEntry};

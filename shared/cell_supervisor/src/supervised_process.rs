@@ -173,6 +173,7 @@ impl SupervisedProcess {
             s.received = h.received;
             s.rejected = h.rejected;
             s.sequence_gaps = h.sequence_gaps;
+            s.skipped = h.skipped;
         }
         s.detail = FixedString::new(&self.detail);
         s

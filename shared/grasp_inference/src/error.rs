@@ -124,7 +124,7 @@ impl InferenceError {
         }
     }
 
-    pub(crate) fn argument(name: &str, expected: impl Into<String>, got: impl Into<String>) -> Self {
+    pub fn argument(name: &str, expected: impl Into<String>, got: impl Into<String>) -> Self {
         InferenceError::InvalidArgument { name: name.to_string(), expected: expected.into(), got: got.into() }
     }
 }

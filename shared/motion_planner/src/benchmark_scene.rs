@@ -8,7 +8,7 @@ use cell_config::CellConfig;
 use cell_contract::{ArmId, CameraIntrinsics, GraspCandidate, Transform};
 use collision_world::{cloth_from_depth, CollisionWorld, DepthImage};
 
-use crate::transform_conversion::isometry_to_transform;
+use cell_contract::transform_conversion::isometry_to_transform;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// The sheet: the plane x = SHEET_X, y in SHEET_Y, z in SHEET_Z (world, metres).

@@ -16,7 +16,7 @@ use collision_world::{ClothContact, Collision, CollisionWorld};
 use fr3_model::{ik_sweep, Joints};
 use nalgebra::{Isometry3, Matrix4, Translation3, UnitQuaternion, Vector3};
 
-use crate::transform_conversion::transform_to_isometry;
+use cell_contract::transform_conversion::transform_to_isometry;
 use crate::{plan_through, MotionPlan, PlanError};
 
 /// What Algorithm 1 moves the arm to for one candidate.

@@ -29,7 +29,6 @@ pub mod motion_plan;
 pub mod rrt_connect;
 pub mod shortcut;
 pub mod time_parameterization;
-pub mod transform_conversion;
 
 pub use grasp_task::{GraspTask, TaskOutput, TaskState};
 pub use grasp_selection::{select_grasp, CandidateRejection, CandidateVerdict, GraspGoal, GraspSelection};

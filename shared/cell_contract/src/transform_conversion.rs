@@ -1,7 +1,8 @@
 //! The contract's column-major 4x4 `Transform` (FCI's `O_T_EE` layout) to and
-//! from nalgebra isometries, for the poses the planner reads and writes.
+//! from nalgebra isometries, for the processes that compute with the poses they
+//! read and write.
 
-use cell_contract::Transform;
+use crate::Transform;
 use nalgebra::{Isometry3, Matrix4, Rotation3, Translation3, UnitQuaternion};
 
 /// A column-major 4x4 as an isometry (the rotation block re-orthonormalised).

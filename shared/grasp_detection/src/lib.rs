@@ -1,0 +1,29 @@
+//! From a camera frame to ranked 6-DoF grasp candidates in the world frame, the
+//! step iii detection of the cell (SPEC §1, §2): the robot-aware crop from the
+//! frame's arm poses, CeDiRNet and LocNet (`grasp_inference`), the depth at each
+//! peak (median of a small window; no valid depth drops the peak with its reason),
+//! the pose in the camera frame from the predicted Euler angles, and the world pose
+//! through the camera extrinsics. The inference process and `cell detect` both run
+//! this crate, so what `cell detect` prints is what the cell publishes.
+//!
+//! ```no_run
+//! use grasp_detection::{CameraFrame, DetectorOptions, GraspDetector};
+//! # fn f(frame: CameraFrame<'_>) -> Result<(), grasp_inference::InferenceError> {
+//! let runtime = grasp_inference::Runtime::load(None)?;
+//! let mut detector = GraspDetector::load(&runtime, "models/dense.onnx".as_ref(), "models/locnet.onnx".as_ref(), &DetectorOptions::default())?;
+//! for c in detector.detect(&frame)?.candidates {
+//!     println!("{:?} {} {}", c.image.pixel, c.image.confidence, c.world_from_grasp);
+//! }
+//! # Ok(()) }
+//! ```
+
+mod camera_frame;
+mod candidate_message;
+mod depth_lookup;
+mod detector;
+pub mod grasp_pose;
+
+pub use camera_frame::CameraFrame;
+pub use candidate_message::{candidates_message, field_channel, field_channel_ids};
+pub use depth_lookup::{DepthWindow, NoDepth, MAX_DEPTH_WINDOW_PX};
+pub use detector::{Detection, DetectionTimings, DetectorOptions, DropReason, DroppedGrasp, GraspDetector, WorldCandidate};
