@@ -1,20 +1,33 @@
-//! The inference process. This stage is its frame intake: it sleeps on the frame
-//! event, takes every frame zero-copy, validates it against the contract and
-//! accounts for every missing sequence number, reporting all of it in its
-//! heartbeats. The model stages (robot-aware crop, CeDiRNet-6DoF, LocNet,
-//! candidates) plug in behind the intake.
+//! The inference process: the grasp model on the newest camera frame. It loads the
+//! models of `[inference]` (checked against their cards), sleeps on the frame
+//! event, takes the newest frame zero-copy, and publishes the dense fields on
+//! `inference/fields` and the ranked world-frame candidates on
+//! `inference/candidates` (`grasp_detection` does the work). Heartbeats come from
+//! their own thread, so a slow model is not a hang, and a hung one is.
+
+mod frame_step;
+mod heartbeat;
+mod progress;
 
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Duration;
 
 use anyhow::Context;
-use cell_contract::{HealthEvent, SequenceTracker};
+use cell_config::LoadedConfig;
 use cell_ipc::iceoryx2::prelude::*;
-use cell_ipc::{drain_frames, CellNode, HealthCounters, HealthReporter};
+use cell_ipc::CellNode;
 use cell_process::{systemd, ProcessArgs};
 use clap::Parser;
+use grasp_detection::{DepthWindow, DetectorOptions, GraspDetector};
+use grasp_inference::{PipelineOptions, Runtime, SessionOptions};
+
+use crate::frame_step::FrameStep;
+use crate::heartbeat::Heartbeat;
+use crate::progress::Progress;
 
 #[derive(Parser)]
-#[command(about = "Consumes camera frames for the cell")]
+#[command(about = "Runs the grasp model on the cell's camera frames")]
 struct Args {
     #[command(flatten)]
     process: ProcessArgs,
@@ -27,53 +40,55 @@ fn main() -> ExitCode {
 fn run(args: Args) -> anyhow::Result<()> {
     let (loaded, cell) = args.process.load().map_err(anyhow::Error::msg)?;
     let config = &loaded.config;
-    let frame_qos = cell_process::frame_qos(config);
-    let health_qos = cell_process::health_qos(config);
+    let progress = Arc::new(Progress::default());
+    let frame_timeout = Duration::from_millis(config.inference.frame_timeout_ms);
+    let _heartbeat = Heartbeat::start(&cell, &cell_process::health_qos(config), config.supervisor.heartbeat_period(), frame_timeout, progress.clone())?;
+
+    progress.begin();
+    let detector = load_detector(&loaded)?;
+    progress.end();
     let node = CellNode::create(&cell, "inference")?;
-    let mut health = HealthReporter::new(node.health_publisher(&health_qos)?, "inference");
-    let mut counters = HealthCounters::default();
-    health.event(HealthEvent::Started, &counters, "")?;
-    let subscriber = node.frame_subscriber(&frame_qos)?;
+    let subscriber = node.frame_subscriber(&cell_process::frame_qos(config))?;
     let listener = node.listener(&node.names().camera_frame())?;
+    let fields = node.fields_publisher(FrameStep::fields_len(&detector))?;
+    let mut step = FrameStep::new(detector, node.candidates_publisher()?, fields, (config.camera.width, config.camera.height))?;
 
     let waitset = WaitSetBuilder::new().create::<ipc::Service>().context("creating the waitset")?;
     let frame_event = waitset.attach_notification(&listener)?;
-    let heartbeat_tick = waitset.attach_interval(config.supervisor.heartbeat_period())?;
     systemd::ready();
     tracing::info!(cell, "inference waiting for frames");
-
-    let mut tracker = SequenceTracker::default();
     let on_event = |id: WaitSetAttachmentId<ipc::Service>| {
         if id.has_event_from(&frame_event) {
             // Consume the notifications first: the WaitSet fires again while any are pending.
             let _ = listener.try_wait(|_| {});
-            let drained = drain_frames(
-                &subscriber,
-                |frame| {
-                    let missed = tracker.observe(frame.header.header.sequence);
-                    if missed > 0 {
-                        tracing::warn!(missed, sequence = frame.header.header.sequence, "frames missed");
-                    }
-                },
-                |reason| {
-                    counters.rejected += 1;
-                    tracing::warn!(%reason, "frame rejected");
-                },
-            );
-            if let Err(e) = drained {
-                tracing::warn!("{e}");
-            }
-            counters.received = tracker.received;
-            counters.sequence_gaps = tracker.gaps;
-            counters.last_sequence = tracker.last().unwrap_or(0);
-        }
-        if id.has_event_from(&heartbeat_tick) {
-            cell_process::heartbeat(&mut health, &counters);
+            step.run(&subscriber, &progress);
         }
         CallbackProgression::Continue
     };
     let result = waitset.wait_and_process(on_event);
     systemd::stopping();
-    tracing::info!(received = tracker.received, gaps = tracker.gaps, "inference stopping: {result:?}");
+    let c = progress.counters();
+    tracing::info!(frames = c.published, skipped = c.skipped, rejected = c.rejected, "inference stopping: {result:?}");
     Ok(())
+}
+
+/// The detector `[inference]` describes; every error names the file or key.
+fn load_detector(loaded: &LoadedConfig) -> anyhow::Result<GraspDetector> {
+    let i = &loaded.config.inference;
+    let (dense, locnet) = (loaded.resolve_path(&i.dense_model), loaded.resolve_path(&i.locnet_model));
+    let runtime = Runtime::load(None)?;
+    let options = DetectorOptions {
+        pipeline: PipelineOptions {
+            session: SessionOptions {
+                execution_provider: i.execution_provider.parse().with_context(|| format!("{}: inference.execution_provider", loaded.source))?,
+                intra_threads: (i.intra_threads > 0).then_some(i.intra_threads as usize),
+            },
+            peak_threshold: i.peak_threshold.map(|t| t as f32),
+            max_candidates: i.max_candidates as usize,
+            image_size: Some((loaded.config.camera.width as usize, loaded.config.camera.height as usize)),
+            ..PipelineOptions::default()
+        },
+        depth_window: DepthWindow::new(i.depth_window_px as usize, [i.depth_range_m[0] as f32, i.depth_range_m[1] as f32]),
+    };
+    GraspDetector::load(&runtime, &dense, &locnet, &options).with_context(|| format!("loading the grasp model of [inference] in {}", loaded.source))
 }

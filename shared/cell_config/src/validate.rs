@@ -61,6 +61,7 @@ pub fn validate(config: &CellConfig) -> Vec<Violation> {
     sim(&mut c, config);
     world(&mut c, config);
     planner(&mut c, config);
+    inference(&mut c, config);
     processes(&mut c, config);
     c.out
 }
@@ -768,6 +769,40 @@ fn world(c: &mut Checker, cfg: &CellConfig) {
         }
     }
     c.range_i("world.cloth.pixel_stride", cl.pixel_stride, 1, 32, "pixels");
+}
+
+fn inference(c: &mut Checker, cfg: &CellConfig) {
+    let i = &cfg.inference;
+    for (key, path) in [("inference.dense_model", &i.dense_model), ("inference.locnet_model", &i.locnet_model)] {
+        if path.as_os_str().is_empty() {
+            c.push(key, format!("{key} = \"\": expected an ONNX model file (relative to this file's directory)"));
+        }
+    }
+    if !execution_provider_ok(&i.execution_provider) {
+        c.push(
+            "inference.execution_provider",
+            format!("inference.execution_provider = {}: expected \"cpu\", \"cuda\", \"cuda:N\", \"tensorrt\" or \"tensorrt:N\"", quoted(&i.execution_provider)),
+        );
+    }
+    c.range_i("inference.intra_threads", i.intra_threads, 0, 64, "threads; 0 = one per core");
+    if let Some(t) = i.peak_threshold {
+        c.range_f("inference.peak_threshold", t, 0.0, 10.0, "LocNet heat");
+    }
+    c.range_i("inference.max_candidates", i.max_candidates, 1, 64, "candidates per frame");
+    if !(1..=31).contains(&i.depth_window_px) || i.depth_window_px % 2 == 0 {
+        c.push("inference.depth_window_px", format!("inference.depth_window_px = {}: expected an odd number of pixels in 1..=31", i.depth_window_px));
+    }
+    let [lo, hi] = i.depth_range_m;
+    if !(lo.is_finite() && hi.is_finite() && 0.05 <= lo && lo < hi && hi <= 20.0) {
+        c.push("inference.depth_range_m", format!("inference.depth_range_m = {}: expected [min, max] with 0.05 <= min < max <= 20 (metres)", fmt_floats(&i.depth_range_m)));
+    }
+    c.range_i("inference.frame_timeout_ms", i.frame_timeout_ms, 100, 600_000, "milliseconds");
+}
+
+/// `cpu`, `cuda`, `tensorrt` (or `trt`), each optionally `:N`.
+fn execution_provider_ok(s: &str) -> bool {
+    let (name, device) = s.split_once(':').unwrap_or((s, "0"));
+    matches!(name, "cpu" | "cuda" | "tensorrt" | "trt") && device.parse::<u32>().is_ok()
 }
 
 fn planner(c: &mut Checker, cfg: &CellConfig) {

@@ -45,7 +45,9 @@ fn shipped_file_loads_and_validates() {
     // Defaults of the optional process keys.
     assert!(c.processes[1].enabled);
     assert!(c.processes[1].args.is_empty() && c.processes[1].cpu_affinity.is_empty());
-    assert_eq!(c.processes[1].nice, 0);
+    assert_eq!(c.processes[1].nice, 10);
+    assert_eq!(c.processes[0].nice, 0);
+    assert!(loaded.resolve_path(&c.inference.dense_model).is_file() && loaded.resolve_path(&c.inference.locnet_model).is_file());
     assert_eq!(c.service_name("camera/frame"), "cell/camera/frame");
     for (_, q) in c.holding.in_order() {
         assert!(cell_config::fr3_within_limits(q));

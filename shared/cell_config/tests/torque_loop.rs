@@ -613,11 +613,12 @@ fn supervisor_and_external_inputs_are_the_documented_services() {
         assert!(cell_config::is_known_service(s), "{s}");
     }
     // The shipped graph relies on them: no process publishes the supervisor's own
-    // services, nor (until inference does) the candidates the planner reads.
+    // services; the candidates come from inference, or from a tool when it is off.
     let c = load_embedded_default().unwrap().config;
-    for s in ["supervisor/status", "supervisor/control", "inference/candidates"] {
+    for s in ["supervisor/status", "supervisor/control"] {
         assert!(!c.processes.iter().any(|p| p.publishes_service(s)), "{s}");
     }
+    assert!(c.process("inference").unwrap().publishes_service("inference/candidates"));
 }
 
 #[test]
@@ -646,11 +647,12 @@ fn unknown_or_unpublished_subscriptions_still_fail() {
     assert_eq!(e.line, Some(line_of(&text, "planner/trajectory/middle")));
     assert!(e.message.contains("unknown service"), "{}", e.message);
 
-    // A known service that is neither exempt nor published.
+    // A known service that is neither exempt nor published (inference is off).
     let text = edited(
         "\"arm/left/gripper\", \"arm/right/state\"]",
         "\"arm/left/gripper\", \"inference/fields\"]",
-    );
+    )
+    .replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n");
     let e = only_error(&text);
     assert_eq!(e.key, "process[3].subscribes[3]");
     assert!(

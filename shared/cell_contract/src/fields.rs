@@ -105,6 +105,22 @@ impl FieldsHeader {
     }
 }
 
+/// iceoryx2 initialises user headers of loaned samples with `Default`; a 0x0 header
+/// never validates, so an unfilled one cannot pass for fields.
+impl Default for FieldsHeader {
+    fn default() -> Self {
+        FieldsHeader {
+            header: MessageHeader::new(0, 0),
+            frame_sequence: 0,
+            crop: [0; 4],
+            width: 0,
+            height: 0,
+            channel_count: 0,
+            channels: [0; MAX_FIELD_CHANNELS],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

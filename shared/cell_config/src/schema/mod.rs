@@ -6,6 +6,7 @@
 
 mod arms;
 mod camera;
+mod inference;
 mod planner;
 mod pose;
 mod process;
@@ -17,6 +18,7 @@ mod world;
 
 pub use arms::{ArmBackend, ArmConfig, ArmsConfig, HoldingConfig};
 pub use camera::{CameraConfig, CameraSource, Intrinsics, ReplayConfig};
+pub use inference::InferenceConfig;
 pub use pose::Pose;
 pub use process::ProcessConfig;
 pub use qos::{FrameQos, HealthQos, QosConfig};
@@ -42,6 +44,7 @@ pub struct CellConfig {
     pub sim: SimConfig,
     pub world: WorldConfig,
     pub planner: PlannerConfig,
+    pub inference: InferenceConfig,
     /// The process graph, in start order (`[[process]]` tables).
     #[serde(rename = "process")]
     pub processes: Vec<ProcessConfig>,

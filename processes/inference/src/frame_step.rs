@@ -1,0 +1,117 @@
+//! One turn of the frame loop: take the newest frame, detect, publish the fields and
+//! the candidates. Every failure is reported and counted; none ends the process.
+
+use cell_contract::{FieldsHeader, FrameView, MessageHeader, SequenceTracker, MAX_FIELD_CHANNELS};
+use cell_ipc::{receive_newest_frame, CandidatesPublisher, FieldsPublisher, FrameSubscriber};
+use grasp_detection::{candidates_message, field_channel_ids, CameraFrame, GraspDetector};
+
+use crate::progress::Progress;
+
+pub struct FrameStep {
+    pub detector: GraspDetector,
+    pub candidates: CandidatesPublisher,
+    pub fields: FieldsPublisher,
+    /// The camera size of the cell description; other frames are rejected.
+    pub frame_size: (u32, u32),
+    tracker: SequenceTracker,
+    lists: u64,
+    channels: [u32; MAX_FIELD_CHANNELS],
+    channel_count: u32,
+    /// LocNet's heat map rides along when it has the dense output's size.
+    with_heat: bool,
+}
+
+impl FrameStep {
+    pub fn new(detector: GraspDetector, candidates: CandidatesPublisher, fields: FieldsPublisher, frame_size: (u32, u32)) -> anyhow::Result<Self> {
+        let with_heat = detector.pipeline().locnet_input_size() == (detector.pipeline().dense_card().output.width(), detector.pipeline().dense_card().output.height());
+        let names = detector.pipeline().dense_card().variant.channels();
+        let (channels, channel_count) = field_channel_ids(names, with_heat).ok_or_else(|| anyhow::anyhow!("dense channels {names:?} have no inference/fields ids"))?;
+        Ok(FrameStep { detector, candidates, fields, frame_size, tracker: SequenceTracker::default(), lists: 0, channels, channel_count, with_heat })
+    }
+
+    /// f32 values of one fields message.
+    pub fn fields_len(detector: &GraspDetector) -> usize {
+        let card = &detector.pipeline().dense_card().output;
+        let (w, h) = (card.width(), card.height());
+        let heat = detector.pipeline().locnet_input_size() == (w, h);
+        (card.shape[1] + heat as usize) * w * h
+    }
+
+    /// Takes the newest pending frame, if any, and runs it.
+    pub fn run(&mut self, subscriber: &FrameSubscriber, progress: &Progress) {
+        let newest = match receive_newest_frame(subscriber) {
+            Ok(Some(n)) => n,
+            Ok(None) => return,
+            Err(e) => {
+                tracing::warn!("{e}");
+                return;
+            }
+        };
+        Progress::add(&progress.received, newest.passed_over as u64 + 1);
+        let view = match newest.view() {
+            Ok(v) => v,
+            Err(e) => return self.reject(progress, format!("frame rejected: {e}")),
+        };
+        let sequence = view.header.header.sequence;
+        let missed = self.tracker.observe(sequence);
+        Progress::add(&progress.skipped, missed);
+        Progress::add(&progress.sequence_gaps, missed.saturating_sub(newest.passed_over as u64));
+        progress.last_sequence.store(sequence, std::sync::atomic::Ordering::Relaxed);
+        if missed > 0 {
+            tracing::debug!(sequence, skipped = missed, passed_over = newest.passed_over, "took the newest frame");
+        }
+        let (w, h) = (view.header.width, view.header.height);
+        if (w, h) != self.frame_size {
+            let (ew, eh) = self.frame_size;
+            return self.reject(progress, format!("frame {sequence} ({}) is {w}x{h}: expected {ew}x{eh} (camera.width x camera.height)", view.header.source.as_str()));
+        }
+        progress.begin();
+        let result = self.detect_and_publish(&view);
+        progress.end();
+        if let Err(e) = result {
+            self.reject(progress, format!("frame {sequence} ({}): {e:#}", view.header.source.as_str()));
+        } else {
+            Progress::add(&progress.published, 1);
+        }
+    }
+
+    fn detect_and_publish(&mut self, view: &FrameView<'_>) -> anyhow::Result<()> {
+        let frame = CameraFrame::from_view(view);
+        let detection = self.detector.detect(&frame)?;
+        let header = &view.header.header;
+        let list = candidates_message(&detection, MessageHeader::now(self.lists), header.sequence, header.stamp_monotonic_ns);
+        let (crop, count, dropped, total_ms) = (detection.crop, detection.candidates.len(), detection.dropped.len(), detection.timings.total().as_secs_f64() * 1e3);
+        self.publish_fields(header.sequence, [crop.x0 as u32, crop.y0 as u32, crop.x1 as u32, crop.y1 as u32])?;
+        self.candidates.send_copy(list).map_err(|e| anyhow::anyhow!("publishing inference/candidates: {e:?}"))?;
+        self.lists += 1;
+        tracing::debug!(sequence = header.sequence, candidates = count, dropped, total_ms, "frame detected");
+        Ok(())
+    }
+
+    fn publish_fields(&mut self, frame_sequence: u64, crop: [u32; 4]) -> anyhow::Result<()> {
+        let pipeline = self.detector.pipeline();
+        let (dense, heat) = (pipeline.fields(), pipeline.heat());
+        let len = dense.len() + if self.with_heat { heat.len() } else { 0 };
+        let card = &pipeline.dense_card().output;
+        let mut sample = self.fields.loan_slice_uninit(len).map_err(|e| anyhow::anyhow!("loaning an inference/fields sample: {e:?}"))?;
+        *sample.user_header_mut() = FieldsHeader {
+            header: MessageHeader::now(self.lists),
+            frame_sequence,
+            crop,
+            width: card.width() as u32,
+            height: card.height() as u32,
+            channel_count: self.channel_count,
+            channels: self.channels,
+        };
+        let n = dense.len();
+        let sample = sample.write_from_fn(|i| if i < n { dense[i] } else { heat[i - n] });
+        sample.send().map_err(|e| anyhow::anyhow!("publishing inference/fields: {e:?}"))?;
+        Ok(())
+    }
+
+    fn reject(&mut self, progress: &Progress, message: String) {
+        Progress::add(&progress.rejected, 1);
+        tracing::warn!("{message}");
+        progress.warn(message);
+    }
+}
