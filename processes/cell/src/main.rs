@@ -3,6 +3,8 @@
 mod arm;
 mod candidates;
 mod dataset;
+mod detect;
+mod detection_overlay;
 mod ik;
 mod down;
 mod holding_arm;
@@ -93,6 +95,27 @@ enum Command {
         /// Stop after this many lists (default: until Ctrl-C).
         #[arg(long)]
         count: Option<u64>,
+    },
+    /// Run the grasp model offline on one sample directory or image, as the inference
+    /// process does, and print the robot-aware crop and the candidates (pixel,
+    /// confidence, pose in the camera and the world).
+    Detect {
+        #[command(flatten)]
+        process: ProcessArgs,
+        /// An ICRA-format sample directory, or an image (PNG/JPEG) of the configured camera.
+        input: PathBuf,
+        /// Depth map (float32 TIFF, metres, aligned to the image) instead of the
+        /// sample's own or the synthetic plane.
+        #[arg(long)]
+        depth: Option<PathBuf>,
+        /// Dense model (.onnx) or its card (.card.json); default `[inference].dense_model`.
+        #[arg(long)]
+        model: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+        /// Write the image with the crop and each candidate's point and axes drawn.
+        #[arg(long)]
+        overlay: Option<PathBuf>,
     },
     /// ICRA 2024 dataset tools.
     Dataset {
@@ -195,6 +218,10 @@ fn main() -> ExitCode {
         Command::Ik => ik::run(),
         Command::Candidates { name, dataset, period_ms, count } => candidates::run(&name, &dataset, std::time::Duration::from_millis(period_ms), count),
         Command::Plan { process, arm, from, to_pose, sheet } => run_plan(&process, arm, from, to_pose, sheet),
+        Command::Detect { process, input, depth, model, json, overlay } => process
+            .load()
+            .map_err(anyhow::Error::msg)
+            .and_then(|(loaded, _)| detect::run(&loaded, &detect::DetectRequest { input, depth, model, json, overlay })),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
         Command::Dataset { command: DatasetCommand::Check { root, json } } => dataset::check(&root, json),
     };

@@ -5,26 +5,16 @@
 //! `inference/candidates` (`grasp_detection` does the work). Heartbeats come from
 //! their own thread, so a slow model is not a hang, and a hung one is.
 
-mod frame_step;
-mod heartbeat;
-mod progress;
-
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context;
-use cell_config::LoadedConfig;
 use cell_ipc::iceoryx2::prelude::*;
 use cell_ipc::CellNode;
 use cell_process::{systemd, ProcessArgs};
 use clap::Parser;
-use grasp_detection::{DepthWindow, DetectorOptions, GraspDetector};
-use grasp_inference::{PipelineOptions, Runtime, SessionOptions};
-
-use crate::frame_step::FrameStep;
-use crate::heartbeat::Heartbeat;
-use crate::progress::Progress;
+use inference::{load_detector, FrameStep, Heartbeat, Progress};
 
 #[derive(Parser)]
 #[command(about = "Runs the grasp model on the cell's camera frames")]
@@ -45,7 +35,7 @@ fn run(args: Args) -> anyhow::Result<()> {
     let _heartbeat = Heartbeat::start(&cell, &cell_process::health_qos(config), config.supervisor.heartbeat_period(), frame_timeout, progress.clone())?;
 
     progress.begin();
-    let detector = load_detector(&loaded)?;
+    let detector = load_detector(&loaded, None)?;
     progress.end();
     let node = CellNode::create(&cell, "inference")?;
     let subscriber = node.frame_subscriber(&cell_process::frame_qos(config))?;
@@ -70,25 +60,4 @@ fn run(args: Args) -> anyhow::Result<()> {
     let c = progress.counters();
     tracing::info!(frames = c.published, skipped = c.skipped, rejected = c.rejected, "inference stopping: {result:?}");
     Ok(())
-}
-
-/// The detector `[inference]` describes; every error names the file or key.
-fn load_detector(loaded: &LoadedConfig) -> anyhow::Result<GraspDetector> {
-    let i = &loaded.config.inference;
-    let (dense, locnet) = (loaded.resolve_path(&i.dense_model), loaded.resolve_path(&i.locnet_model));
-    let runtime = Runtime::load(None)?;
-    let options = DetectorOptions {
-        pipeline: PipelineOptions {
-            session: SessionOptions {
-                execution_provider: i.execution_provider.parse().with_context(|| format!("{}: inference.execution_provider", loaded.source))?,
-                intra_threads: (i.intra_threads > 0).then_some(i.intra_threads as usize),
-            },
-            peak_threshold: i.peak_threshold.map(|t| t as f32),
-            max_candidates: i.max_candidates as usize,
-            image_size: Some((loaded.config.camera.width as usize, loaded.config.camera.height as usize)),
-            ..PipelineOptions::default()
-        },
-        depth_window: DepthWindow::new(i.depth_window_px as usize, [i.depth_range_m[0] as f32, i.depth_range_m[1] as f32]),
-    };
-    GraspDetector::load(&runtime, &dense, &locnet, &options).with_context(|| format!("loading the grasp model of [inference] in {}", loaded.source))
 }
