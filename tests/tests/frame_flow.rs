@@ -1,5 +1,7 @@
 //! `cell up --sim` for 30 s: real samples flow camera → inference (and → this
-//! test process) through iceoryx2 at >= 10 frames/s, zero-copy, without gaps.
+//! test process) through iceoryx2 at >= 10 frames/s, zero-copy, without gaps; the
+//! inference process publishes fields and candidates for every frame it takes and
+//! accounts for every frame it skips.
 
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
@@ -19,6 +21,9 @@ fn replayed_frames_reach_other_processes_zero_copy_without_gaps() {
     let node = CellNode::create(&name, "test-subscriber").unwrap();
     // Same QoS as rt_config/cell.toml: the service exists with it already.
     let subscriber = node.frame_subscriber(&ServiceQos::frame(3, 2)).unwrap();
+    let fields = node.fields_subscriber().unwrap();
+    let candidates = node.candidates_subscriber().unwrap();
+    let (mut fields_frames, mut candidate_frames) = (BTreeSet::new(), BTreeSet::new());
     let listener = node.listener(&node.names().camera_frame()).unwrap();
 
     let mut tracker = SequenceTracker::default();
@@ -38,6 +43,16 @@ fn replayed_frames_reach_other_processes_zero_copy_without_gaps() {
                 in_shared_memory += 1;
             }
         }
+        while let Some(sample) = fields.receive().unwrap() {
+            let header = sample.user_header();
+            header.validate(sample.payload().len()).expect("valid fields");
+            assert_eq!(header.channel_count, 11, "the 6-DoF model's ten channels and LocNet's heat");
+            fields_frames.insert(header.frame_sequence);
+        }
+        while let Some(sample) = candidates.receive().unwrap() {
+            sample.validate().expect("valid candidates");
+            candidate_frames.insert(sample.frame_sequence);
+        }
     }
     let elapsed = start.elapsed().as_secs_f64();
     let rate = tracker.received as f64 / elapsed;
@@ -51,10 +66,21 @@ fn replayed_frames_reach_other_processes_zero_copy_without_gaps() {
     let status = cell.status().unwrap();
     let inference = status.as_slice().iter().find(|p| p.name.as_str() == "inference").unwrap();
     let camera = status.as_slice().iter().find(|p| p.name.as_str() == "camera").unwrap();
-    println!("camera published {}, inference received {} gaps {} rejected {}", camera.published, inference.received, inference.sequence_gaps, inference.rejected);
-    assert_eq!(inference.sequence_gaps, 0, "the inference process missed frames");
+    println!(
+        "camera published {}, inference received {} ran {} skipped {} (overwritten {}) rejected {}; the test saw fields of {} frames, candidates of {}",
+        camera.published, inference.received, inference.published, inference.skipped, inference.sequence_gaps, inference.rejected, fields_frames.len(), candidate_frames.len()
+    );
     assert_eq!(inference.rejected, 0);
-    assert!(inference.received as f64 >= 10.0 * RUN.as_secs_f64());
+    assert!(inference.published > 0, "the inference process ran no frame");
+    // Every frame the camera sent was run or counted as skipped (a few in flight).
+    let accounted = inference.published + inference.skipped;
+    assert!(accounted + 5 >= camera.published && accounted <= camera.published, "camera {} vs ran + skipped {accounted}", camera.published);
+    // A candidate list for every frame run (the last few may be in flight), and the
+    // fields of the same frames (the test misses some: their queue is one deep).
+    assert!(candidate_frames.len() as u64 + 5 >= inference.published, "lists seen {} of {}", candidate_frames.len(), inference.published);
+    let last = *candidate_frames.last().expect("candidate lists");
+    assert!(fields_frames.iter().all(|f| candidate_frames.contains(f) || *f > last), "fields without candidates");
+    assert!(fields_frames.len() as f64 >= 0.5 * candidate_frames.len() as f64, "fields {} vs candidates {}", fields_frames.len(), candidate_frames.len());
     assert_eq!(camera.restarts + inference.restarts, 0);
     assert_eq!(camera.pid, initial.as_slice()[0].pid, "no process was restarted");
 }

@@ -1,7 +1,7 @@
 //! The planner process in a running cell: candidates published on
-//! inference/candidates (as the inference process will), the planner runs
-//! Algorithm 1, the simulated arms move. Camera and inference are off, so the
-//! planner plans without the cloth.
+//! inference/candidates (by the test, a replay tool, or the inference process),
+//! the planner runs Algorithm 1, the simulated arms move. Where camera and
+//! inference are off, the planner plans without the cloth.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -143,11 +143,58 @@ fn killing_the_planner_mid_holding_move_leaves_the_move_to_the_supervisor() {
 }
 
 #[test]
-fn the_shipped_cell_executes_a_replayed_annotated_grasp() {
+fn the_shipped_cell_executes_a_grasp_the_model_detected() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     // The whole shipped graph: replay camera (synthetic depth: the planner plans
-    // without the cloth), inference, planner, both torque loops.
-    let mut cell = RunningCell::start(&unique_cell("planner-dataset"), &[]);
+    // without the cloth), inference with the shipped models, planner, both arms.
+    let mut cell = RunningCell::start(&unique_cell("planner-model"), &[]);
+    let right = ArmWatch::start(&cell.name, ArmId::Right);
+    let node = cell_ipc::CellNode::create(&cell.name, &format!("test-candidates-{}", std::process::id())).unwrap();
+    let lists = node.candidates_subscriber().unwrap();
+    cell.wait_all_running(Duration::from_secs(30));
+    let mut seen: Vec<Isometry3<f64>> = Vec::new();
+    let start = Instant::now();
+    let end = loop {
+        while let Some(list) = lists.receive().unwrap() {
+            seen.extend(list.as_slice().iter().map(|c| cell_contract::transform_conversion::transform_to_isometry(&c.world_from_grasp.column_major)));
+        }
+        if let Some(s) = right.latest().filter(|s| s.completed_trajectory_id != 0 && s.mode == ArmMode::Holding as u32) {
+            break s;
+        }
+        assert!(start.elapsed() < Duration::from_secs(40), "no grasp motion completed; {} candidates seen", seen.len());
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert_eq!(end.fault_flags, 0);
+    // At one of the detected grasps, deepened by planner.grasp_depth_m.
+    let cfg = cell_config::load_embedded_default().unwrap().config;
+    let tcp = cfg.arms.right.base.to_isometry() * cell_contract::transform_conversion::transform_to_isometry(&end.base_from_tcp.column_major);
+    let nearest = seen
+        .iter()
+        .map(|g| (tcp.translation.vector - (g.translation.vector + g.rotation * Vector3::new(0.0, 0.0, cfg.planner.grasp_depth_m))).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest < 0.005, "TCP {nearest:.4} m from the nearest detected grasp ({} seen)", seen.len());
+}
+
+/// The shipped description with inference off (the replay camera stays on), in `dir`.
+fn without_inference(dir: &Path) -> PathBuf {
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rt_config/cell.toml");
+    let samples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/icra2024");
+    let text = std::fs::read_to_string(shipped).unwrap()
+        .replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n")
+        .replacen("dir = \"../../shared/data/icra2024\"", &format!("dir = {:?}", samples.display().to_string()), 1);
+    let path = dir.join("cell.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn the_cell_executes_a_replayed_annotated_grasp() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // Replay camera (synthetic depth: no cloth), planner, both torque loops; the
+    // candidates come from `cell candidates` instead of the model.
+    let dir = tempfile::tempdir().unwrap();
+    let config = without_inference(dir.path());
+    let mut cell = RunningCell::start(&unique_cell("planner-dataset"), &["--config", &config.display().to_string()]);
     cell.wait_all_running(Duration::from_secs(30));
     let right = ArmWatch::start(&cell.name, ArmId::Right);
     let dataset = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/icra2024");

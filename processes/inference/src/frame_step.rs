@@ -60,16 +60,20 @@ impl FrameStep {
         if missed > 0 {
             tracing::debug!(sequence, skipped = missed, passed_over = newest.passed_over, "took the newest frame");
         }
+        let frame = match view.header.source.as_str() {
+            "" => format!("frame {sequence}"),
+            source => format!("frame {sequence} ({source})"),
+        };
         let (w, h) = (view.header.width, view.header.height);
         if (w, h) != self.frame_size {
             let (ew, eh) = self.frame_size;
-            return self.reject(progress, format!("frame {sequence} ({}) is {w}x{h}: expected {ew}x{eh} (camera.width x camera.height)", view.header.source.as_str()));
+            return self.reject(progress, format!("{frame} is {w}x{h}: expected {ew}x{eh} (camera.width x camera.height)"));
         }
         progress.begin();
         let result = self.detect_and_publish(&view);
         progress.end();
         if let Err(e) = result {
-            self.reject(progress, format!("frame {sequence} ({}): {e:#}", view.header.source.as_str()));
+            self.reject(progress, format!("{frame}: {e:#}"));
         } else {
             Progress::add(&progress.published, 1);
         }
