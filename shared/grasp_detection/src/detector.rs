@@ -5,10 +5,11 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use grasp_inference::{CropRect, GraspPipeline, InferenceError, PipelineOptions, RgbImage, Runtime, StageTimings, Variant};
+use grasp_inference::{CropRect, DepthChannel, GraspPipeline, InferenceError, PipelineOptions, RgbImage, Runtime, StageTimings, Variant};
 use nalgebra::Isometry3;
 
 use crate::camera_frame::CameraFrame;
+use crate::depth_encoding::encode_depth;
 use crate::depth_lookup::{DepthWindow, NoDepth};
 use crate::grasp_pose::{back_project, camera_from_grasp, level_approach};
 
@@ -100,13 +101,20 @@ pub struct GraspDetector {
     depth_window: DepthWindow,
     candidates: Vec<WorldCandidate>,
     dropped: Vec<DroppedGrasp>,
+    /// The RGB-D model's depth channel at image size (empty for an RGB model).
+    depth_channel: Vec<f32>,
 }
 
 impl GraspDetector {
     pub fn load(runtime: &Runtime, dense: &Path, locnet: &Path, options: &DetectorOptions) -> Result<GraspDetector, InferenceError> {
         let pipeline = GraspPipeline::load(runtime, dense, locnet, &options.pipeline)?;
         let n = options.pipeline.max_candidates;
+        let depth_channel = match options.pipeline.image_size {
+            Some((w, h)) if pipeline.needs_depth() => vec![0.0; w * h],
+            _ => Vec::new(),
+        };
         Ok(GraspDetector {
+            depth_channel,
             pipeline,
             depth_window: options.depth_window,
             candidates: Vec::with_capacity(n),
@@ -139,7 +147,16 @@ impl GraspDetector {
             ));
         }
         let image = RgbImage::new(frame.width, frame.height, frame.rgb)?;
-        let found = self.pipeline.run(&image, crop)?;
+        let found = if self.pipeline.needs_depth() {
+            crop.check(frame.width, frame.height)?;
+            // Sized at load for the camera; another image size costs one allocation.
+            self.depth_channel.resize(frame.width * frame.height, 0.0);
+            encode_depth(frame.depth, frame.width, crop, &frame.intrinsics, &frame.world_from_camera, &frame.left_tcp, &mut self.depth_channel);
+            let channel = DepthChannel::new(frame.width, frame.height, &self.depth_channel)?;
+            self.pipeline.run_with_depth(&image, Some(&channel), crop)?
+        } else {
+            self.pipeline.run(&image, crop)?
+        };
         let t = Instant::now();
         self.candidates.clear();
         self.dropped.clear();

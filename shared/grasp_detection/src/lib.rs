@@ -3,7 +3,8 @@
 //! frame's arm poses, CeDiRNet and LocNet (`grasp_inference`), the depth at each
 //! peak (median of a small window; no valid depth drops the peak with its reason),
 //! the pose in the camera frame from the predicted Euler angles, and the world pose
-//! through the camera extrinsics. The inference process and `cell detect` both run
+//! through the camera extrinsics. For the RGB-D model it also computes the depth
+//! channel (SPEC §2's encoding). The inference process and `cell detect` both run
 //! this crate, so what `cell detect` prints is what the cell publishes.
 //!
 //! ```no_run
@@ -19,11 +20,13 @@
 
 mod camera_frame;
 mod candidate_message;
+mod depth_encoding;
 mod depth_lookup;
 mod detector;
 pub mod grasp_pose;
 
 pub use camera_frame::CameraFrame;
 pub use candidate_message::{candidates_message, field_channel, field_channel_ids};
+pub use depth_encoding::encode_depth;
 pub use depth_lookup::{DepthWindow, NoDepth, MAX_DEPTH_WINDOW_PX};
 pub use detector::{Detection, DetectionTimings, DetectorOptions, DropReason, DroppedGrasp, GraspDetector, WorldCandidate};

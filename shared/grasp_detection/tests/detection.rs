@@ -146,3 +146,73 @@ fn a_depth_image_of_the_wrong_size_is_an_error_naming_it() {
     let e = detector.detect_in(&frame(&rgb, &depth, w, h), CropRect::full(w, h)).unwrap_err().to_string();
     assert!(e.contains("depth image") && e.contains("43200"), "{e}");
 }
+
+fn read_f32(name: &str) -> Vec<f32> {
+    std::fs::read(fixture(name)).unwrap().chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect()
+}
+
+#[test]
+fn the_rgbd_model_gets_the_depth_encoding_and_matches_the_python_reference() {
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(fixture("reference_rgbd.json")).unwrap()).unwrap();
+    let (w, h, rgb) = image();
+    let depth = read_f32("depth_rgbd.f32");
+    let num = |v: &Value| v.as_f64().unwrap();
+    let k = CameraIntrinsics { fx: num(&r["intrinsics"]["fx"]), fy: num(&r["intrinsics"]["fy"]), cx: num(&r["intrinsics"]["cx"]), cy: num(&r["intrinsics"]["cy"]) };
+    let rows: Vec<f64> = r["world_from_camera"]["rotation_rows"].as_array().unwrap().iter().flat_map(|row| row.as_array().unwrap().iter().map(num)).collect();
+    let p: Vec<f64> = r["world_from_camera"]["position"].as_array().unwrap().iter().map(num).collect();
+    let rotation = nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_row_slice(&rows));
+    let camera = Isometry3::from_parts(nalgebra::Translation3::new(p[0], p[1], p[2]), nalgebra::UnitQuaternion::from_rotation_matrix(&rotation));
+    let tcp: Vec<f64> = r["left_tcp"].as_array().unwrap().iter().map(num).collect();
+    let frame = CameraFrame {
+        intrinsics: k,
+        world_from_camera: camera,
+        left_tcp: Point3::new(tcp[0], tcp[1], tcp[2]),
+        ..frame(&rgb, &depth, w, h)
+    };
+    let case = serde_json::json!({ "dense": r["dense"], "locnet": r["locnet"] });
+    let mut detector = detector(&case);
+    assert!(detector.pipeline().needs_depth());
+    let (detected, dropped): (Vec<_>, Vec<_>) = {
+        let d = detector.detect_in(&frame, crop(&r)).unwrap();
+        (d.candidates.to_vec(), d.dropped.to_vec())
+    };
+    // The fourth channel as the model got it: the Python reference's, to float rounding.
+    let plane = 48 * 64;
+    let got = &detector.pipeline().input_tensor()[3 * plane..];
+    let want = read_f32("input_rgbd_depth.f32");
+    let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(worst < 1e-5, "depth channel differs from the reference by {worst}");
+    assert!(got.iter().any(|&v| v != 0.0) && got.iter().all(|v| (-1.0..=1.0).contains(v)));
+    // The reference's candidates, less those in the depth map's holes (dropped, with
+    // the reason: the reference stops at image space).
+    let in_hole = |p: &[f64]| {
+        let (u, v) = (p[0].round() as usize, p[1].round() as usize);
+        let window = (v.saturating_sub(2)..=v + 2).flat_map(|y| (u.saturating_sub(2)..=u + 2).map(move |x| (x, y)));
+        window.filter(|&(x, y)| x < w && y < h).all(|(x, y)| !(depth[y * w + x] > 0.0))
+    };
+    let pixels: Vec<Vec<f64>> = r["candidates"].as_array().unwrap().iter().map(|c| c["pixel"].as_array().unwrap().iter().map(num).collect()).collect();
+    let expected: Vec<&Value> = r["candidates"].as_array().unwrap().iter().zip(&pixels).filter(|(_, p)| !in_hole(p)).map(|(c, _)| c).collect();
+    assert_eq!(dropped.len(), pixels.len() - expected.len(), "{dropped:?}");
+    assert!(!dropped.is_empty() && dropped.iter().all(|d| matches!(d.reason, DropReason::NoDepth(_))), "the fixture puts a peak in a hole");
+    assert_eq!(detected.len(), expected.len());
+    for (c, want) in detected.iter().zip(expected) {
+        let pixel: Vec<f64> = want["pixel"].as_array().unwrap().iter().map(num).collect();
+        assert!((c.image.pixel[0] - pixel[0]).abs() < 0.5 && (c.image.pixel[1] - pixel[1]).abs() < 0.5, "{:?} vs {pixel:?}", c.image.pixel);
+        for (a, b) in c.image.euler.iter().zip(want["euler"].as_array().unwrap()) {
+            assert!((a - num(b)).abs() < 1e-4, "{:?} vs {}", c.image.euler, want["euler"]);
+        }
+    }
+}
+
+#[test]
+fn the_rgbd_model_without_image_size_still_runs_and_an_rgb_model_ignores_depth() {
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(fixture("reference_rgbd.json")).unwrap()).unwrap();
+    let runtime = Runtime::load(None).unwrap();
+    let mut detector = GraspDetector::load(&runtime, &fixture(r["dense"].as_str().unwrap()), &fixture("locnet.onnx"), &DetectorOptions::default()).unwrap();
+    let (w, h, rgb) = image();
+    let depth = vec![f32::NAN; w * h];
+    // No depth anywhere: the channel is all zeros, the model still runs.
+    let d = detector.detect_in(&frame(&rgb, &depth, w, h), crop(&r)).unwrap();
+    assert_eq!(d.candidates.len(), 0, "every candidate lacks depth");
+    assert!(detector.pipeline().input_tensor()[3 * 48 * 64..].iter().all(|&v| v == 0.0));
+}

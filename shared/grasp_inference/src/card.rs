@@ -48,6 +48,8 @@ pub struct DenseCard {
     /// ImageNet normalisation of R, G, B after /255.
     pub mean: [f32; 3],
     pub std: [f32; 3],
+    /// The RGB-D variant: a fourth input channel, the depth encoding of SPEC §2.
+    pub depth_input: bool,
     pub output: TensorCard,
 }
 
@@ -77,16 +79,12 @@ impl DenseCard {
 
         let input_at = single(&root, "inputs")?;
         let input = tensor(&input_at)?;
-        if input.channels == RGBD_CHANNELS {
-            return Err(InferenceError::Unsupported {
-                path: doc.path.clone(),
-                message: format!(
-                    "field `{}.channels` is {:?}: the RGB-D model needs the depth channel, which this crate does not compute yet",
-                    input.field, input.channels
-                ),
-            });
+        let depth_input = input.channels == RGBD_CHANNELS;
+        if depth_input {
+            expect_channels(&input_at, &input, &RGBD_CHANNELS, "the RGB-D input of SPEC §2")?;
+        } else {
+            expect_channels(&input_at, &input, &RGB_CHANNELS, "the RGB input of SPEC §2, or R, G, B, D")?;
         }
-        expect_channels(&input_at, &input, &RGB_CHANNELS, "the RGB input of SPEC §2")?;
         let norm = input_at.key("normalisation", "{\"mean\": [r, g, b], \"std\": [r, g, b]}")?;
         let mean = triple(&norm.key("mean", "3 numbers (R, G, B)")?, false)?;
         let std = triple(&norm.key("std", "3 numbers (R, G, B)")?, true)?;
@@ -102,7 +100,7 @@ impl DenseCard {
                 format!("{:?}", output.shape),
             ));
         }
-        Ok(DenseCard { path: doc.path, variant, input, mean, std, output })
+        Ok(DenseCard { path: doc.path, variant, input, mean, std, depth_input, output })
     }
 }
 

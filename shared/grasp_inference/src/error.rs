@@ -57,9 +57,6 @@ pub enum InferenceError {
     #[error("{}: not a loadable ONNX model: {message}", path.display())]
     CorruptModel { path: PathBuf, message: String },
 
-    #[error("{}: {message}", path.display())]
-    Unsupported { path: PathBuf, message: String },
-
     #[error("execution provider {provider}: {message}")]
     ExecutionProvider { provider: String, message: String },
 

@@ -39,6 +39,36 @@ impl<'a> RgbImage<'a> {
     }
 }
 
+/// The RGB-D model's fourth input channel at the camera image's resolution: the depth
+/// encoding of SPEC §2 (signed distance to the world XZ-plane through the holding
+/// gripper, [-0.5, 0.5] m -> [-1, 1], 0 without depth), computed by the caller, who
+/// knows the geometry (`grasp_detection`). Cropped and resized with the image.
+#[derive(Clone, Copy, Debug)]
+pub struct DepthChannel<'a> {
+    width: usize,
+    height: usize,
+    data: &'a [f32],
+}
+
+impl<'a> DepthChannel<'a> {
+    pub fn new(width: usize, height: usize, data: &'a [f32]) -> Result<DepthChannel<'a>, InferenceError> {
+        if data.len() != width * height {
+            return Err(InferenceError::argument("depth channel", format!("{} values ({width} x {height})", width * height), data.len().to_string()));
+        }
+        Ok(DepthChannel { width, height, data })
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    pub fn height(&self) -> usize {
+        self.height
+    }
+    pub fn data(&self) -> &'a [f32] {
+        self.data
+    }
+}
+
 /// Pixel bounds `[x0, x1) x [y0, y1)` (x column, y row), as `icra_dataset::Crop` and
 /// `cedirnet.crop` give them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

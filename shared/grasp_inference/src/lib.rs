@@ -45,7 +45,7 @@ pub use candidates::{DropReason, DroppedCandidate, GraspCandidate};
 pub use card::{card_path, DenseCard, LocNetCard, TensorCard};
 pub use contract::{Variant, MAX_CANDIDATES};
 pub use error::{CardMismatch, InferenceError};
-pub use image::{CropRect, RgbImage};
+pub use image::{CropRect, DepthChannel, RgbImage};
 pub use library::{find_onnxruntime, FoundLibrary, ORT_DYLIB_PATH};
 pub use peaks::{Peak, PeakFinder, PeakSettings};
 pub use pipeline::{Detections, GraspPipeline, PipelineOptions, StageTimings};

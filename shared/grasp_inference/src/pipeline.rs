@@ -10,7 +10,7 @@ use crate::candidates::{decode, DroppedCandidate, GraspCandidate, Mapping};
 use crate::card::{DenseCard, LocNetCard};
 use crate::contract::{Variant, C_COS, C_SIN, MAX_CANDIDATES};
 use crate::error::InferenceError;
-use crate::image::{CropRect, RgbImage};
+use crate::image::{CropRect, DepthChannel, RgbImage};
 use crate::locnet_input::LocNetInput;
 use crate::peaks::PeakFinder;
 use crate::preprocess::Preprocessor;
@@ -138,7 +138,7 @@ impl GraspPipeline {
 
         let dense_model = BoundModel::new(dense, dense_session, &dense_card.input.name, dense_card.input.shape, &dense_card.output.name, dense_card.output.shape)?;
         let locnet_model = BoundModel::new(locnet, locnet_session, &locnet_card.input.name, [1, 2, lh, lw], &locnet_card.output.name, [1, 1, lh, lw])?;
-        let mut preprocessor = Preprocessor::new(dense_card.input.width(), dense_card.input.height(), dense_card.mean, dense_card.std);
+        let mut preprocessor = Preprocessor::new(dense_card.input.width(), dense_card.input.height(), dense_card.mean, dense_card.std, dense_card.depth_input);
         if let Some((iw, ih)) = options.image_size {
             preprocessor.reserve_for_image(iw, ih);
         }
@@ -169,7 +169,12 @@ impl GraspPipeline {
     /// The whole frame: [`preprocess`](Self::preprocess), [`run_dense`](Self::run_dense),
     /// [`run_locnet`](Self::run_locnet), [`decode`](Self::decode).
     pub fn run(&mut self, image: &RgbImage<'_>, crop: CropRect) -> Result<Detections<'_>, InferenceError> {
-        self.preprocess(image, crop)?;
+        self.run_with_depth(image, None, crop)
+    }
+
+    /// [`run`](Self::run) with the RGB-D model's depth channel (ignored by an RGB model).
+    pub fn run_with_depth(&mut self, image: &RgbImage<'_>, depth: Option<&DepthChannel<'_>>, crop: CropRect) -> Result<Detections<'_>, InferenceError> {
+        self.preprocess_with_depth(image, depth, crop)?;
         self.run_dense()?;
         self.run_locnet()?;
         self.decode()
@@ -177,9 +182,14 @@ impl GraspPipeline {
 
     /// Crop, resize and normalise `image` into the dense model's input tensor.
     pub fn preprocess(&mut self, image: &RgbImage<'_>, crop: CropRect) -> Result<(), InferenceError> {
+        self.preprocess_with_depth(image, None, crop)
+    }
+
+    /// [`preprocess`](Self::preprocess) with the RGB-D model's depth channel.
+    pub fn preprocess_with_depth(&mut self, image: &RgbImage<'_>, depth: Option<&DepthChannel<'_>>, crop: CropRect) -> Result<(), InferenceError> {
         let t = Instant::now();
         self.crop = None;
-        self.preprocessor.run(image, crop, self.dense.input_mut())?;
+        self.preprocessor.run(image, depth, crop, self.dense.input_mut())?;
         self.crop = Some(crop);
         self.timings.preprocess = t.elapsed();
         Ok(())
@@ -268,7 +278,12 @@ impl GraspPipeline {
         self.locnet_size
     }
 
-    /// The dense model's current input (3 x H x W).
+    /// Whether the dense model takes the depth channel (RGB-D).
+    pub fn needs_depth(&self) -> bool {
+        self.dense_card.depth_input
+    }
+
+    /// The dense model's current input (3 or 4 x H x W).
     pub fn input_tensor(&self) -> &[f32] {
         self.dense.input()
     }

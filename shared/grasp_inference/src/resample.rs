@@ -14,6 +14,10 @@
 //!
 //! The tests compare the output with PIL's on the real 2208 x 1242 sample image: equal
 //! byte for byte.
+//!
+//! The RGB-D model's depth channel is a float image, which PIL resizes in mode `F`
+//! (`ImagingResample*_32bpc`): the same taps and normalised f64 weights, sums in f64
+//! from 0, stored as f32 after each pass, no rounding to bytes.
 
 use crate::image::{CropRect, RgbImage};
 
@@ -29,6 +33,8 @@ pub(crate) struct AxisPlan {
     ksize: usize,
     bounds: Vec<(usize, usize)>,
     weights: Vec<i32>,
+    /// The same weights before the fixed-point conversion (the float path's).
+    weights_f64: Vec<f64>,
     scratch: Vec<f64>,
 }
 
@@ -53,6 +59,7 @@ impl AxisPlan {
         let k = ksize(max_in.max(out_size), out_size);
         self.bounds.reserve(out_size.saturating_sub(self.bounds.len()));
         self.weights.reserve((out_size * k).saturating_sub(self.weights.len()));
+        self.weights_f64.reserve((out_size * k).saturating_sub(self.weights_f64.len()));
         self.scratch.reserve(k.saturating_sub(self.scratch.len()));
     }
 
@@ -69,6 +76,8 @@ impl AxisPlan {
         self.bounds.clear();
         self.weights.clear();
         self.weights.resize(out_size * k, 0);
+        self.weights_f64.clear();
+        self.weights_f64.resize(out_size * k, 0.0);
         for xx in 0..out_size {
             let center = (xx as f64 + 0.5) * scale;
             // C's `(int)` truncates toward zero, as `as i64` does.
@@ -84,6 +93,7 @@ impl AxisPlan {
             }
             for (x, &w) in self.scratch.iter().enumerate() {
                 let w = if ww != 0.0 { w / ww } else { w };
+                self.weights_f64[xx * k + x] = w;
                 let fixed = w * (1u32 << PRECISION_BITS) as f64;
                 self.weights[xx * k + x] = if w < 0.0 { (-0.5 + fixed) as i32 } else { (0.5 + fixed) as i32 };
             }
@@ -97,6 +107,11 @@ impl AxisPlan {
     fn taps(&self, i: usize) -> (usize, &[i32]) {
         let (start, n) = self.bounds[i];
         (start, &self.weights[i * self.ksize..i * self.ksize + n])
+    }
+
+    fn taps_f64(&self, i: usize) -> (usize, &[f64]) {
+        let (start, n) = self.bounds[i];
+        (start, &self.weights_f64[i * self.ksize..i * self.ksize + n])
     }
 }
 
@@ -174,6 +189,57 @@ impl Resampler {
     }
 }
 
+/// PIL's mode-`F` bilinear resize of one float plane, with its own buffers.
+#[derive(Debug, Default)]
+pub(crate) struct PlaneResampler {
+    horizontal: AxisPlan,
+    vertical: AxisPlan,
+    intermediate: Vec<f32>,
+}
+
+impl PlaneResampler {
+    pub fn reserve(&mut self, max_w: usize, max_h: usize, out_w: usize, out_h: usize) {
+        self.horizontal.reserve(max_w, out_w);
+        self.vertical.reserve(max_h, out_h);
+        self.intermediate.reserve((out_w * max_h.max(out_h)).saturating_sub(self.intermediate.len()));
+    }
+
+    /// Resizes `crop` of the row-major `plane` (`plane_w` wide) into `out` (`out_w x out_h`).
+    pub fn run(&mut self, plane: &[f32], plane_w: usize, crop: CropRect, out_w: usize, out_h: usize, out: &mut [f32]) {
+        self.horizontal.compute(crop.width(), out_w);
+        self.vertical.compute(crop.height(), out_h);
+        let first = self.vertical.bounds[0].0;
+        let last = self.vertical.bounds.last().map_or(first, |&(s, n)| s + n);
+        let rows = last - first;
+        self.intermediate.clear();
+        self.intermediate.resize(rows * out_w, 0.0);
+        for r in 0..rows {
+            let y = crop.y0 + first + r;
+            let src = &plane[y * plane_w + crop.x0..y * plane_w + crop.x1];
+            let dst = &mut self.intermediate[r * out_w..(r + 1) * out_w];
+            for (xx, d) in dst.iter_mut().enumerate() {
+                let (start, k) = self.horizontal.taps_f64(xx);
+                let mut ss = 0.0f64;
+                for (j, &w) in k.iter().enumerate() {
+                    ss += src[start + j] as f64 * w;
+                }
+                *d = ss as f32;
+            }
+        }
+        for yy in 0..out_h {
+            let (start, k) = self.vertical.taps_f64(yy);
+            let row = &mut out[yy * out_w..(yy + 1) * out_w];
+            for (xx, o) in row.iter_mut().enumerate() {
+                let mut ss = 0.0f64;
+                for (j, &w) in k.iter().enumerate() {
+                    ss += self.intermediate[(start - first + j) * out_w + xx] as f64 * w;
+                }
+                *o = ss as f32;
+            }
+        }
+    }
+}
+
 /// PIL's bilinear resize of `crop` of `image` to `out_w x out_h` RGB8 (allocates;
 /// for tests and tools; the model stage resizes straight into its input tensor).
 pub fn pil_bilinear_resize(image: &RgbImage<'_>, crop: CropRect, out_w: usize, out_h: usize) -> Vec<u8> {
@@ -212,6 +278,18 @@ mod tests {
         let image = RgbImage::new(8, 1, &row).unwrap();
         let out = pil_bilinear_resize(&image, CropRect::full(8, 1), 4, 1);
         assert!(out.iter().all(|&v| (100..=155).contains(&v)), "{out:?}");
+    }
+
+    #[test]
+    fn float_planes_keep_constants_and_average_when_shrinking() {
+        let plane = vec![0.25f32; 37 * 23];
+        let mut out = vec![0.0f32; 5 * 3];
+        PlaneResampler::default().run(&plane, 37, CropRect::full(37, 23), 5, 3, &mut out);
+        assert!(out.iter().all(|&v| (v - 0.25).abs() < 1e-7), "{out:?}");
+        let stripe: Vec<f32> = (0..8).map(|i| if i % 2 == 0 { 0.0 } else { 1.0 }).collect();
+        let mut half = vec![0.0f32; 4];
+        PlaneResampler::default().run(&stripe, 8, CropRect::full(8, 1), 4, 1, &mut half);
+        assert!(half.iter().all(|&v| (0.4..=0.6).contains(&v)), "{half:?}");
     }
 
     #[test]

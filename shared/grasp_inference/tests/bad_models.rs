@@ -75,7 +75,12 @@ fn dtype_variant_and_kind_are_checked() {
         c["inputs"][0]["channels"] = json!(["R", "G", "B", "D"]);
         c["inputs"][0]["shape"] = json!([1, 4, 48, 64]);
     });
-    assert_mentions(&err, &["RGB-D", "inputs[0].channels"]);
+    // An RGB-D card on an RGB model: the session says what differs.
+    assert_mentions(&err, &["input `image` shape is [1, 3, 48, 64]", "says [1, 4, 48, 64]", "inputs[0].shape"]);
+    let (_, err) = dense_error(|c| c["inputs"][0]["channels"] = json!(["R", "G", "B", "D"]));
+    assert_mentions(&err, &["inputs[0].shape", "[1, 4, H, W]"]);
+    let (_, err) = dense_error(|c| c["inputs"][0]["channels"] = json!(["B", "G", "R"]));
+    assert_mentions(&err, &["inputs[0].channels", "R, G, B, D"]);
 }
 
 #[test]
@@ -162,4 +167,19 @@ fn nan_orientation_drops_candidates_with_a_reason_and_all_nan_is_an_error() {
     let mut model = load(&fixture("dense_all_nan.onnx"), &fixture("locnet.onnx")).unwrap();
     let err = model.run(&image, crop).expect_err("all-NaN fields are an error").to_string();
     assert_mentions(&err, &["dense_all_nan.onnx", "C_sin / C_cos", "NaN everywhere"]);
+}
+
+#[test]
+fn the_rgbd_model_needs_its_depth_channel_at_the_image_size() {
+    let mut model = load(&fixture("dense_rgbd_6dof.onnx"), &fixture("locnet.onnx")).unwrap();
+    assert!(model.needs_depth());
+    let (w, h, rgb) = load_png(&fixture("image.png"));
+    let image = RgbImage::new(w, h, &rgb).unwrap();
+    let err = model.run(&image, CropRect::full(w, h)).err().unwrap().to_string();
+    assert_mentions(&err, &["depth channel", "R, G, B, D", "none"]);
+    let small = vec![0.0f32; 10 * 10];
+    let depth = grasp_inference::DepthChannel::new(10, 10, &small).unwrap();
+    let err = model.run_with_depth(&image, Some(&depth), CropRect::full(w, h)).err().unwrap().to_string();
+    assert_mentions(&err, &["depth channel", "240 x 180", "10 x 10"]);
+    assert!(grasp_inference::DepthChannel::new(10, 10, &small[..99]).is_err());
 }
