@@ -789,7 +789,7 @@ fn inference(c: &mut Checker, cfg: &CellConfig) {
         c.range_f("inference.peak_threshold", t, 0.0, 10.0, "LocNet heat");
     }
     c.range_i("inference.max_candidates", i.max_candidates, 1, 64, "candidates per frame");
-    if !(1..=31).contains(&i.depth_window_px) || i.depth_window_px % 2 == 0 {
+    if !(1..=31).contains(&i.depth_window_px) || i.depth_window_px.is_multiple_of(2) {
         c.push("inference.depth_window_px", format!("inference.depth_window_px = {}: expected an odd number of pixels in 1..=31", i.depth_window_px));
     }
     let [lo, hi] = i.depth_range_m;

@@ -65,7 +65,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         v.sort();
         (v[v.len() / 2], *v.last().unwrap())
     };
-    let stages: [(&str, &dyn Fn(&DetectionTimings) -> Duration); 7] = [
+    type Stage<'a> = (&'a str, &'a dyn Fn(&DetectionTimings) -> Duration);
+    let stages: [Stage; 7] = [
         ("crop + resize + normalise", &|t| t.model.preprocess),
         ("dense model", &|t| t.model.dense),
         ("LocNet", &|t| t.model.locnet),

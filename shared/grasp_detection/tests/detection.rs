@@ -188,7 +188,7 @@ fn the_rgbd_model_gets_the_depth_encoding_and_matches_the_python_reference() {
     let in_hole = |p: &[f64]| {
         let (u, v) = (p[0].round() as usize, p[1].round() as usize);
         let window = (v.saturating_sub(2)..=v + 2).flat_map(|y| (u.saturating_sub(2)..=u + 2).map(move |x| (x, y)));
-        window.filter(|&(x, y)| x < w && y < h).all(|(x, y)| !(depth[y * w + x] > 0.0))
+        window.filter(|&(x, y)| x < w && y < h).all(|(x, y)| depth[y * w + x].is_nan() || depth[y * w + x] <= 0.0)
     };
     let pixels: Vec<Vec<f64>> = r["candidates"].as_array().unwrap().iter().map(|c| c["pixel"].as_array().unwrap().iter().map(num).collect()).collect();
     let expected: Vec<&Value> = r["candidates"].as_array().unwrap().iter().zip(&pixels).filter(|(_, p)| !in_hole(p)).map(|(c, _)| c).collect();

@@ -8,7 +8,7 @@ pub const DENSE_6DOF_CHANNELS: [&str; 10] =
 pub const DENSE_3DOF_CHANNELS: [&str; 6] = ["C_sin", "C_cos", "R", "S", "Dz_sin", "Dz_cos"];
 /// Input channels of the RGB dense model.
 pub const RGB_CHANNELS: [&str; 3] = ["R", "G", "B"];
-/// Input channels of the RGB-D dense model (not run by this crate yet).
+/// Input channels of the RGB-D dense model (D: the depth encoding of SPEC §2).
 pub const RGBD_CHANNELS: [&str; 4] = ["R", "G", "B", "D"];
 /// LocNet's input channels, in order. The dense output lists C_sin first: LocNet's
 /// input is the swapped pair.

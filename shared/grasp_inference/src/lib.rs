@@ -1,8 +1,9 @@
 //! The grasp model of the cell (SPEC §2) on ONNX Runtime: the dense CeDiRNet
-//! (6-DoF or 3-DoF) and LocNet, each validated against its model card at load,
-//! preprocessing identical to the training package's, the peak rule and the
-//! decoding into grasp candidates in full-image pixels. World-frame poses and the
-//! process around it are the inference process's (`processes/inference`).
+//! (6-DoF or 3-DoF, RGB or RGB-D) and LocNet, each validated against its model card
+//! at load, preprocessing identical to the training package's, the peak rule and the
+//! decoding into grasp candidates in full-image pixels. The RGB-D model's depth
+//! channel, depth at the pixel and world-frame poses are `grasp_detection`'s, the
+//! process around it `processes/inference`'s.
 //!
 //! ```no_run
 //! use grasp_inference::{CropRect, GraspPipeline, PipelineOptions, RgbImage, Runtime};
