@@ -17,8 +17,8 @@ fn planner_config(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(&path).unwrap();
     let text = text.replacen("name = \"planner\"\nenabled = false\n", "name = \"planner\"\n", 1);
     let text = text.replacen(
-        "subscribes = [\"inference/candidates\", \"arm/left/state\", \"arm/right/state\", \"camera/frame\", \"supervisor/holding_status\"]",
-        "subscribes = [\"inference/candidates\", \"arm/left/state\", \"arm/right/state\", \"supervisor/holding_status\"]",
+        "subscribes = [\"supervisor/trial\", \"inference/candidates\", \"arm/left/state\", \"arm/right/state\", \"camera/frame\", \"supervisor/holding_status\"]",
+        "subscribes = [\"supervisor/trial\", \"inference/candidates\", \"arm/left/state\", \"arm/right/state\", \"supervisor/holding_status\"]",
         1,
     );
     std::fs::write(&path, text).unwrap();

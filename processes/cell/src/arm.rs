@@ -12,7 +12,7 @@ use cell_contract::{
     StretchParams, MAX_TRAJECTORY_POINTS,
 };
 use cell_ipc::{ArmCommandPublisher, ArmStateSubscriber, CellNode};
-use nalgebra::{Isometry3, Point3, Vector3};
+use trial_sequencer::stretch_setup::{stretch_params, tcp_distance};
 use serde_json::json;
 
 const KEEPALIVE_PERIOD: Duration = Duration::from_millis(50);
@@ -226,33 +226,15 @@ pub fn gripper(cell: &str, arm: ArmId, grasp: bool) -> anyhow::Result<ExitCode> 
     }
 }
 
-fn base_pose(config: &cell_config::CellConfig, arm: ArmId) -> Isometry3<f64> {
-    config.arms.by_name(arm.name()).expect("the config has both arms").base.to_isometry()
-}
-
 /// Both arms pull their TCPs apart along the line between them until the cloth's
 /// pull reaches the threshold or their distance the limit (rt_config defaults).
 pub fn stretch(cell: &str, config: &cell_config::CellConfig) -> anyhow::Result<ExitCode> {
     let node = CellNode::create(cell, &format!("arm-tool-{}", std::process::id()))?;
     let mut arms = [ArmPorts::open(&node, ArmId::Left)?, ArmPorts::open(&node, ArmId::Right)?];
-    let world_tcp = |arm: ArmId, s: &ArmState| {
-        let t = s.base_from_tcp.translation();
-        base_pose(config, arm) * Point3::new(t[0], t[1], t[2])
-    };
     let states = [arms[0].wait_supervisor()?, arms[1].wait_supervisor()?];
-    let tcps = [world_tcp(ArmId::Left, &states[0]), world_tcp(ArmId::Right, &states[1])];
-    let distance = (tcps[0] - tcps[1]).norm();
-    let s = &config.torque_loop.stretch;
-    anyhow::ensure!(distance < s.max_distance_m, "grippers already {distance:.3} m apart (limit {} m)", s.max_distance_m);
-    for (i, ports) in arms.iter_mut().enumerate() {
-        let away: Vector3<f64> = (tcps[i] - tcps[1 - i]).normalize();
-        let in_base = base_pose(config, ports.arm).rotation.inverse() * away;
-        let params = StretchParams {
-            direction_base: [in_base.x, in_base.y, in_base.z],
-            speed_m_s: s.speed_m_s,
-            force_threshold_n: s.force_threshold_n,
-            max_travel_m: (s.max_distance_m - distance) / 2.0,
-        };
+    let distance = tcp_distance(config, &states[0], &states[1]);
+    let params = stretch_params(config, &states[0], &states[1]).map_err(anyhow::Error::msg)?;
+    for (ports, params) in arms.iter_mut().zip(params) {
         ports.send(ArmCommandKind::Keepalive, StretchParams::default())?;
         ports.send(ArmCommandKind::Stretch, params)?;
     }
@@ -278,7 +260,7 @@ pub fn stretch(cell: &str, config: &cell_config::CellConfig) -> anyhow::Result<E
         std::thread::sleep(POLL);
     }
     let finals = [arms[0].latest.context("no state")?, arms[1].latest.context("no state")?];
-    let final_distance = (world_tcp(ArmId::Left, &finals[0]) - world_tcp(ArmId::Right, &finals[1])).norm();
+    let final_distance = tcp_distance(config, &finals[0], &finals[1]);
     let ok = started.iter().all(|s| *s) && finals.iter().all(|s| s.fault_flags == 0);
     println!(
         "{}",

@@ -3,6 +3,7 @@
 mod arm;
 mod candidates;
 mod dataset;
+mod demo;
 mod detect;
 mod detection_overlay;
 mod ik;
@@ -11,6 +12,7 @@ mod holding_arm;
 mod live_view;
 mod plan;
 mod status;
+mod trial_runner;
 mod up;
 
 use std::path::PathBuf;
@@ -39,6 +41,21 @@ enum Command {
         /// No live view on stdout (for services and tests; logs still go to stderr).
         #[arg(long)]
         quiet: bool,
+    },
+    /// Run N unfolding trials on the simulated cell (the embedded default: replay camera
+    /// on the shared samples, the shipped models, simulated arms), print each step and
+    /// a summary, and write the run directory (record, grasps, report).
+    Demo {
+        #[command(flatten)]
+        process: ProcessArgs,
+        #[arg(long, default_value_t = 3)]
+        trials: u32,
+        /// Print the report as one JSON object on the last line.
+        #[arg(long)]
+        json: bool,
+        /// Where run directories are created.
+        #[arg(long, default_value = "runs")]
+        runs_dir: PathBuf,
     },
     /// Ask a running cell's supervisor to shut the cell down.
     Down {
@@ -212,6 +229,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Up { process, sim, quiet } => up::run(&process, sim, quiet),
+        Command::Demo { process, trials, json, runs_dir } => demo::run(&process, trials, json, &runs_dir),
         Command::Down { name } => down::run(&name),
         Command::Status { name, json } => status::run(&name, json),
         Command::Arm { process, command } => run_arm(&process, command),

@@ -1,15 +1,19 @@
 //! `cell up`: the supervisor. It starts the processes of the configured graph,
 //! restarts what dies or hangs, cleans up after dead iceoryx2 nodes, publishes the
 //! process table for `cell status`, and owns the holding arm's moves between
-//! grasp attempts ([`crate::holding_arm`], on the planner's request).
+//! grasp attempts ([`crate::holding_arm`], on the planner's request). `cell up`
+//! asks the planner for one grasp attempt at start; `cell demo` runs the same
+//! supervisor with the trial runner asking for one per trial instead.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use cell_config::LoadedConfig;
-use cell_contract::{ArmCommand, ArmCommandKind, ArmId, CommandSource, MessageHeader, SupervisorControl};
+use cell_contract::{ArmCommand, ArmCommandKind, ArmId, CommandSource, MessageHeader, SupervisorControl, TrialCommand, TrialCommandKind};
 use cell_ipc::iceoryx2::prelude::*;
 use cell_ipc::{cleanup_dead_nodes, list_cell_nodes, CellNode, NodeLiveness};
 use cell_process::{systemd, ProcessArgs};
@@ -18,12 +22,30 @@ use cell_supervisor::{ProcessSpec, ProcessTable, SupervisionEvent, SupervisionTi
 use crate::holding_arm::HoldingArmService;
 use crate::live_view::LiveView;
 
+/// How the supervisor runs.
+pub struct Supervision {
+    /// No live view on stdout.
+    pub quiet: bool,
+    /// Ask the planner for one grasp attempt (trial 1) at start, as `cell up` does;
+    /// `cell demo`'s trial runner asks itself.
+    pub one_attempt: bool,
+    /// Stop the cell when this turns true (the demo's trials are done).
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
 pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(
         sim,
         "`cell up` supervises the simulated cell: run `cell up --sim` (the real arms run under systemd, deploy/systemd/ and docs/robot_pc.md)"
     );
     let (loaded, cell) = args.load().map_err(anyhow::Error::msg)?;
+    supervise(&loaded, &cell, args, &Supervision { quiet, one_attempt: true, stop: None })
+}
+
+/// The supervisor of the simulated cell described by `loaded`, until Ctrl-C,
+/// `cell down` or `options.stop`.
+pub fn supervise(loaded: &LoadedConfig, cell: &str, args: &ProcessArgs, options: &Supervision) -> anyhow::Result<ExitCode> {
+    let (quiet, cell) = (options.quiet, cell.to_owned());
     for (side, arm) in [("left", &loaded.config.arms.left), ("right", &loaded.config.arms.right)] {
         anyhow::ensure!(
             arm.backend == cell_config::ArmBackend::Sim,
@@ -55,8 +77,18 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
     let arm_keepalives = [node.arm_command_publisher(ArmId::Left)?, node.arm_command_publisher(ArmId::Right)?];
     let mut keepalive_sequence = 0u64;
     let holding_arm = HoldingArmService::start(config, &cell)?;
+    // Latest-value: the planner reads it whenever it (re)connects.
+    let first_attempt = if options.one_attempt {
+        let publisher = node.trial_command_publisher()?;
+        publisher
+            .send_copy(TrialCommand::new(MessageHeader::now(0), 1, TrialCommandKind::Grasp))
+            .map_err(|e| anyhow::anyhow!("asking the planner for a grasp attempt: {e:?}"))?;
+        Some(publisher)
+    } else {
+        None
+    };
 
-    let mut table = ProcessTable::new(process_specs(&loaded, args, &cell)?, timings(&loaded)).map_err(anyhow::Error::msg)?;
+    let mut table = ProcessTable::new(process_specs(loaded, args, &cell)?, timings(loaded)).map_err(anyhow::Error::msg)?;
     let waitset = WaitSetBuilder::new().create::<ipc::Service>().context("creating the waitset")?;
     let tick = waitset.attach_interval(config.supervisor.tick())?;
     let control_event = waitset.attach_notification(&control)?;
@@ -79,6 +111,9 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
             }
         }
         if id.has_event_from(&tick) {
+            if options.stop.as_ref().is_some_and(|s| s.load(Ordering::Acquire)) {
+                return CallbackProgression::Stop;
+            }
             let now = Instant::now();
             loop {
                 match health.receive() {
@@ -124,6 +159,7 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
     tracing::info!("stopping the cell ({result:?})");
     systemd::stopping();
     drop(holding_arm);
+    drop(first_attempt);
     table.shutdown();
     cleanup_dead_nodes(&names.prefix());
     tracing::info!("cell down");

@@ -19,6 +19,8 @@ pub const KNOWN_SERVICES: &[&str] = &[
     "supervisor/control",
     "planner/holding_request",
     "supervisor/holding_status",
+    "supervisor/trial",
+    "planner/grasp_status",
 ];
 
 /// The service every process publishes its heartbeat on.

@@ -19,6 +19,7 @@ pub const SUPERVISOR_SERVICES: &[&str] = &[
     "supervisor/status",
     "supervisor/control",
     "supervisor/holding_status",
+    "supervisor/trial",
     "arm/left/command",
     "arm/right/command",
     "planner/trajectory/left",

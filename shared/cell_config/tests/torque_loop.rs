@@ -594,6 +594,7 @@ fn supervisor_and_external_inputs_are_the_documented_services() {
             "supervisor/status",
             "supervisor/control",
             "supervisor/holding_status",
+            "supervisor/trial",
             "arm/left/command",
             "arm/right/command",
             "planner/trajectory/left"

@@ -22,6 +22,7 @@ pub mod sequence_tracker;
 pub mod service_names;
 pub mod supervisor;
 pub mod trajectory;
+pub mod trial;
 pub mod transform_conversion;
 pub mod version;
 
@@ -42,4 +43,5 @@ pub use sequence_tracker::SequenceTracker;
 pub use service_names::{ServiceNames, DEFAULT_CELL_NAME};
 pub use supervisor::{ProcessRunState, ProcessStatus, SupervisorControl, SupervisorStatus};
 pub use trajectory::{JointTrajectory, TrajectoryPoint, MAX_TRAJECTORY_POINTS};
+pub use trial::{GraspAttemptState, GraspAttemptStatus, TrialCommand, TrialCommandKind};
 pub use version::{CONTRACT_VERSION, CONTRACT_VERSION_ATTRIBUTE};

@@ -13,6 +13,8 @@ pub const SUPERVISOR_STATUS: &str = "supervisor/status";
 pub const SUPERVISOR_CONTROL: &str = "supervisor/control";
 pub const HOLDING_REQUEST: &str = "planner/holding_request";
 pub const HOLDING_STATUS: &str = "supervisor/holding_status";
+pub const TRIAL_COMMAND: &str = "supervisor/trial";
+pub const GRASP_STATUS: &str = "planner/grasp_status";
 
 /// Service names of one cell.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -72,6 +74,12 @@ impl ServiceNames {
     }
     pub fn holding_status(&self) -> String {
         self.service(HOLDING_STATUS)
+    }
+    pub fn trial_command(&self) -> String {
+        self.service(TRIAL_COMMAND)
+    }
+    pub fn grasp_status(&self) -> String {
+        self.service(GRASP_STATUS)
     }
     pub fn trajectory(&self, arm: ArmId) -> String {
         format!("{}/planner/trajectory/{}", self.cell, arm.name())

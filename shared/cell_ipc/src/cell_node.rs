@@ -1,7 +1,7 @@
 use core::fmt::Debug;
 
 use cell_contract::{
-    qos::ServiceQos, ArmCommand, ArmId, ArmState, FieldsHeader, FrameHeader, GraspCandidates, GripperCommand, HealthMessage, HoldingMoveRequest, HoldingMoveStatus,
+    qos::ServiceQos, ArmCommand, ArmId, ArmState, FieldsHeader, FrameHeader, GraspCandidates, GripperCommand, HealthMessage, HoldingMoveRequest, HoldingMoveStatus, GraspAttemptStatus, TrialCommand,
     JointTrajectory, ServiceNames,
     SupervisorStatus,
     CONTRACT_VERSION, CONTRACT_VERSION_ATTRIBUTE, FRAME_PAYLOAD_ALIGNMENT,
@@ -41,6 +41,10 @@ pub type HoldingRequestPublisher = Publisher<ipc::Service, HoldingMoveRequest, (
 pub type HoldingRequestSubscriber = Subscriber<ipc::Service, HoldingMoveRequest, ()>;
 pub type HoldingStatusPublisher = Publisher<ipc::Service, HoldingMoveStatus, ()>;
 pub type HoldingStatusSubscriber = Subscriber<ipc::Service, HoldingMoveStatus, ()>;
+pub type TrialCommandPublisher = Publisher<ipc::Service, TrialCommand, ()>;
+pub type TrialCommandSubscriber = Subscriber<ipc::Service, TrialCommand, ()>;
+pub type GraspStatusPublisher = Publisher<ipc::Service, GraspAttemptStatus, ()>;
+pub type GraspStatusSubscriber = Subscriber<ipc::Service, GraspAttemptStatus, ()>;
 pub type ControlNotifier = Notifier<ipc::Service>;
 pub type ControlListener = Listener<ipc::Service>;
 
@@ -50,7 +54,8 @@ const TRAJECTORY_QOS: ServiceQos = ServiceQos::trajectory();
 const ARM_COMMAND_QOS: ServiceQos = ServiceQos::arm_command();
 const CANDIDATES_QOS: ServiceQos = ServiceQos::candidates();
 const FIELDS_QOS: ServiceQos = ServiceQos::fields();
-/// A restarted planner or supervisor reads the other's last word at once.
+/// A restarted planner or supervisor reads the other's last word at once (holding
+/// moves, trial commands, grasp attempt status).
 const HOLDING_QOS: ServiceQos = ServiceQos::latest_value(4);
 
 /// One process's membership in a cell: its iceoryx2 node and the cell's names.
@@ -263,6 +268,22 @@ impl CellNode {
 
     pub fn holding_status_subscriber(&self) -> Result<HoldingStatusSubscriber, IpcError> {
         self.fixed_subscriber(&self.names.holding_status(), &HOLDING_QOS)
+    }
+
+    pub fn trial_command_publisher(&self) -> Result<TrialCommandPublisher, IpcError> {
+        self.fixed_publisher(&self.names.trial_command(), &HOLDING_QOS)
+    }
+
+    pub fn trial_command_subscriber(&self) -> Result<TrialCommandSubscriber, IpcError> {
+        self.fixed_subscriber(&self.names.trial_command(), &HOLDING_QOS)
+    }
+
+    pub fn grasp_status_publisher(&self) -> Result<GraspStatusPublisher, IpcError> {
+        self.fixed_publisher(&self.names.grasp_status(), &HOLDING_QOS)
+    }
+
+    pub fn grasp_status_subscriber(&self) -> Result<GraspStatusSubscriber, IpcError> {
+        self.fixed_subscriber(&self.names.grasp_status(), &HOLDING_QOS)
     }
 
     /// Event service named like the pub-sub service it signals (iceoryx2 keys

@@ -14,7 +14,7 @@ mod trajectory_io;
 pub use cell_node::{
     ArmCommandPublisher, CandidatesPublisher, CandidatesSubscriber, HoldingRequestPublisher, HoldingRequestSubscriber, HoldingStatusPublisher, HoldingStatusSubscriber, ArmCommandSubscriber, ArmStatePublisher, ArmStateSubscriber, GripperCommandPublisher,
     GripperCommandSubscriber, TrajectoryPublisher, TrajectorySubscriber, CellNode, ControlListener, ControlNotifier, FieldsPublisher, FieldsSubscriber, FramePublisher, FrameSubscriber, HealthPublisher,
-    HealthSubscriber, StatusPublisher, StatusSubscriber,
+    HealthSubscriber, StatusPublisher, StatusSubscriber, TrialCommandPublisher, TrialCommandSubscriber, GraspStatusPublisher, GraspStatusSubscriber,
 };
 pub use error::IpcError;
 pub use frame_io::{drain_frames, publish_frame, receive_newest_frame, NewestFrame};

@@ -29,11 +29,13 @@ pub mod motion_plan;
 pub mod rrt_connect;
 pub mod shortcut;
 pub mod time_parameterization;
+pub mod trial_attempt;
 
 pub use grasp_task::{GraspTask, TaskOutput, TaskState};
 pub use grasp_selection::{select_grasp, CandidateRejection, CandidateVerdict, GraspGoal, GraspSelection};
 pub use holding_sequence::{run_algorithm1, GraspAttempt, GraspFailure, HoldingAction, HoldingSequence};
 pub use holding_move::{HoldingArmMover, MoverOutput};
+pub use trial_attempt::{ChosenGrasp, TrialAttempt};
 pub use motion_check::MotionChecker;
 pub use motion_plan::{plan_motion, plan_through, MotionPlan, PlanError};
 /// The planner's settings are `[planner]` of the cell description, as validated.

@@ -1,0 +1,118 @@
+//! `cell demo [--trials N] [--json]`: the unfolding task on the simulated cell. The
+//! supervisor of `cell up` runs the shipped graph (replay camera on the shared real
+//! samples, the shipped grasp models, planner, two simulated FR3s) and the trial
+//! runner ([`crate::trial_runner`]) runs N trials, printing each step as it ends.
+//! The run directory `runs/<UTC time>/` gets the append-only record
+//! (`trials.jsonl`), each trial's chosen grasp (`trial_NNN/grasp_pose.json`) and
+//! the report (`report.json`); a summary table closes the output, and with `--json`
+//! the last line is the report as one JSON object.
+
+use std::path::Path;
+use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use anyhow::Context;
+use cell_process::ProcessArgs;
+use serde_json::{json, Value};
+use trial_sequencer::RunLog;
+
+use crate::trial_runner::TrialRunner;
+use crate::up::{supervise, Supervision};
+
+/// What the report says about the simulation, so no figure is mistaken for a real cell's.
+const SIMULATION_NOTE: &str = "simulated cell: two simulated FR3 arms (rigid-body dynamics) holding a spring-model cloth; \
+the camera replays recorded ICRA 2024 samples (their frames do not show the simulated cloth, so no coverage is measured); \
+steps i-ii are not run: each trial starts with the cloth held by the left arm at holding.q_default, the simulated arms restarted between trials";
+
+pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(trials >= 1, "--trials {trials}: expected at least 1");
+    let (loaded, cell) = args.load().map_err(anyhow::Error::msg)?;
+    let started = std::time::SystemTime::now();
+    let run_dir = runs_dir.join(utc_stamp(started));
+    std::fs::create_dir_all(&run_dir).with_context(|| format!("creating the run directory {}", run_dir.display()))?;
+    let mut log = RunLog::open(&run_dir.join("trials.jsonl")).with_context(|| format!("opening {}", run_dir.join("trials.jsonl").display()))?;
+    log.append(&json!({ "event": "run_start", "cell": cell, "config": loaded.source, "trials": trials, "note": SIMULATION_NOTE }))?;
+    println!("cell demo: {trials} trial(s) on the simulated cell; run directory {}", run_dir.display());
+
+    let done = Arc::new(AtomicBool::new(false));
+    let runner = TrialRunner::start(&loaded.config, &cell, trials, run_dir.clone(), log, done.clone())?;
+    let supervised = supervise(&loaded, &cell, args, &Supervision { quiet: true, one_attempt: false, stop: Some(done) });
+    let reports = runner.finish()?;
+    supervised?;
+
+    let succeeded = reports.iter().filter(|r| r["outcome"] == "succeeded").count();
+    let report = json!({
+        "run_dir": run_dir.display().to_string(),
+        "trials": reports,
+        "succeeded": succeeded,
+        "note": SIMULATION_NOTE,
+    });
+    let path = run_dir.join("report.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&report)? + "\n").with_context(|| format!("writing {}", path.display()))?;
+    print_summary(&report);
+    if json_out {
+        println!("{report}");
+    }
+    Ok(if reports.len() == trials as usize { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
+
+fn print_summary(report: &Value) {
+    println!("\n trial | outcome   | failed step   | grasp (s) | stretch (s) | total (s) | grasp / stretch");
+    for t in report["trials"].as_array().into_iter().flatten() {
+        let s = |key: &str| t["timing_ms"][key].as_f64().map_or("-".to_owned(), |v| format!("{:.1}", v / 1000.0));
+        let grasp = &t["details"]["grasp"];
+        let stretch = &t["details"]["stretch"];
+        let what = match (grasp.is_object(), stretch.is_object()) {
+            (true, true) => format!(
+                "candidate {} at {}, {:.3} m apart",
+                grasp["candidate_rank"], grasp["holding_pose"].as_str().unwrap_or("?"), stretch["final_distance_m"].as_f64().unwrap_or(0.0)
+            ),
+            (true, false) => format!("candidate {} at {}", grasp["candidate_rank"], grasp["holding_pose"].as_str().unwrap_or("?")),
+            _ => t["reason"].as_str().unwrap_or("").chars().take(60).collect(),
+        };
+        println!(
+            " {:>5} | {:<9} | {:<13} | {:>9} | {:>11} | {:>9} | {what}",
+            t["trial"].as_u64().unwrap_or(0),
+            t["outcome"].as_str().unwrap_or("?"),
+            t["failed_step"].as_str().unwrap_or("-"),
+            s("grasp"),
+            s("stretch"),
+            s("total")
+        );
+    }
+    println!(
+        " {} of {} succeeded; record {}/trials.jsonl\n {}",
+        report["succeeded"],
+        report["trials"].as_array().map_or(0, Vec::len),
+        report["run_dir"].as_str().unwrap_or(""),
+        SIMULATION_NOTE
+    );
+}
+
+/// `YYYYmmddTHHMMSSZ` of a wall-clock time (UTC), a sortable directory name.
+fn utc_stamp(t: std::time::SystemTime) -> String {
+    let secs = t.duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let (days, rem) = (secs / 86_400, secs % 86_400);
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+    let z = days as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + (month <= 2) as i64;
+    format!("{year:04}{month:02}{day:02}T{:02}{:02}{:02}Z", rem / 3600, rem % 3600 / 60, rem % 60)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn run_directories_are_named_by_utc_time() {
+        let t = std::time::UNIX_EPOCH + std::time::Duration::from_secs(1_797_000_000 + 3_723);
+        assert_eq!(super::utc_stamp(t), "20261211T154203Z");
+        assert_eq!(super::utc_stamp(std::time::UNIX_EPOCH), "19700101T000000Z");
+    }
+}

@@ -1,0 +1,253 @@
+//! `cell demo`'s trial runner: a thread of the supervisor, with its own iceoryx2
+//! node, that runs the trials one after the other ([`trial_sequencer::Trial`]),
+//! carries out what each asks for (the planner's grasp attempt on
+//! `supervisor/trial`, the right gripper, the stretch and its keepalives), appends
+//! every record to the run log and prints each step as it ends.
+//!
+//! Between two trials the simulated cell is reset: the runner restarts both torque
+//! loops (SIGTERM; the supervisor starts them again), so each trial begins with the
+//! simulated arms at `q_start` and the simulated cloth slack, held by the left arm.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use cell_config::CellConfig;
+use cell_contract::{clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, GraspAttemptStatus, GripperCommand, MessageHeader, ProcessRunState, TrialCommand, TrialCommandKind};
+use cell_ipc::{receive_newest_frame, ArmCommandPublisher, ArmStateSubscriber, CellNode, FrameSubscriber, GraspStatusSubscriber, GripperCommandPublisher, StatusSubscriber, TrialCommandPublisher};
+use serde_json::{json, Value};
+use trial_sequencer::{Action, FrameSeen, Observations, RunLog, StepTimeouts, Trial};
+
+const TICK: Duration = Duration::from_millis(10);
+/// The first trial's setup includes the cell's start (models loading, arms starting).
+pub const TIMEOUTS: StepTimeouts = StepTimeouts { setup_ms: 60_000, grasp_ms: 120_000, close_gripper_ms: 5_000, stretch_ms: 60_000, capture_ms: 10_000 };
+const RESET_TIMEOUT: Duration = Duration::from_secs(30);
+const SIM_RESET_PROCESSES: [&str; 2] = ["torque_loop_left", "torque_loop_right"];
+
+pub struct TrialRunner {
+    thread: Option<JoinHandle<anyhow::Result<Vec<Value>>>>,
+    stop: Arc<AtomicBool>,
+}
+
+struct Ports {
+    trials: TrialCommandPublisher,
+    grasp: GraspStatusSubscriber,
+    states: [ArmStateSubscriber; 2],
+    commands: [ArmCommandPublisher; 2],
+    gripper: GripperCommandPublisher,
+    frames: FrameSubscriber,
+    status: StatusSubscriber,
+    _node: CellNode,
+}
+
+impl Ports {
+    fn open(cell: &str, config: &CellConfig) -> anyhow::Result<Ports> {
+        let node = CellNode::create(cell, "supervisor_trials")?;
+        Ok(Ports {
+            trials: node.trial_command_publisher()?,
+            grasp: node.grasp_status_subscriber()?,
+            states: [node.arm_state_subscriber(ArmId::Left)?, node.arm_state_subscriber(ArmId::Right)?],
+            commands: [node.arm_command_publisher(ArmId::Left)?, node.arm_command_publisher(ArmId::Right)?],
+            gripper: node.gripper_command_publisher(ArmId::Right)?,
+            frames: node.frame_subscriber(&cell_process::frame_qos(config))?,
+            status: node.status_subscriber()?,
+            _node: node,
+        })
+    }
+}
+
+/// What the runner has seen so far.
+#[derive(Default)]
+struct Seen {
+    arms: [Option<ArmState>; 2],
+    grasp: Option<GraspAttemptStatus>,
+    frame: Option<FrameSeen>,
+    sequence: u64,
+}
+
+impl TrialRunner {
+    /// Opens the ports (an error stops `cell demo` before the cell starts) and
+    /// starts the thread; `done` turns true when the trials are over.
+    pub fn start(config: &CellConfig, cell: &str, trials: u32, run_dir: PathBuf, log: RunLog, done: Arc<AtomicBool>) -> anyhow::Result<TrialRunner> {
+        let stop = Arc::new(AtomicBool::new(false));
+        let (opened, result) = mpsc::channel();
+        let (config, cell, flag) = (config.clone(), cell.to_owned(), stop.clone());
+        let thread = std::thread::Builder::new().name("trials".into()).spawn(move || {
+            let ports = match Ports::open(&cell, &config) {
+                Ok(p) => {
+                    let _ = opened.send(Ok(()));
+                    p
+                }
+                Err(e) => {
+                    let _ = opened.send(Err(e));
+                    return Ok(Vec::new());
+                }
+            };
+            let reports = run_trials(&config, &ports, trials, &run_dir, log, &flag);
+            done.store(true, Ordering::Release);
+            reports
+        })?;
+        result.recv().map_err(|_| anyhow::anyhow!("the trial runner ended before it opened its ports"))??;
+        Ok(TrialRunner { thread: Some(thread), stop })
+    }
+
+    /// The reports of the trials run (stops the runner first if it still runs).
+    pub fn finish(mut self) -> anyhow::Result<Vec<Value>> {
+        self.stop.store(true, Ordering::Release);
+        let thread = self.thread.take().context("the trial runner was already finished")?;
+        thread.join().map_err(|_| anyhow::anyhow!("the trial runner panicked"))?
+    }
+}
+
+fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::path::Path, mut log: RunLog, stop: &AtomicBool) -> anyhow::Result<Vec<Value>> {
+    let mut seen = Seen::default();
+    let mut reports = Vec::new();
+    for k in 1..=trials as u64 {
+        if stop.load(Ordering::Acquire) {
+            break;
+        }
+        if k > 1 {
+            reset_simulated_arms(ports, &mut seen, stop).with_context(|| format!("resetting the simulated cell before trial {k}"))?;
+        }
+        let mut trial = Trial::new(k, config, TIMEOUTS, clock::monotonic_ns());
+        log.append(&json!({ "event": "trial_start", "trial": k }))?;
+        let mut printed = 0;
+        while !trial.is_done() && !stop.load(Ordering::Acquire) {
+            observe(ports, &mut seen)?;
+            let now = clock::monotonic_ns();
+            let o = Observations { now_ns: now, arms: [seen.arms[0].as_ref(), seen.arms[1].as_ref()], grasp: seen.grasp.as_ref(), frame: seen.frame.as_ref() };
+            for action in trial.tick(&o) {
+                act(ports, &mut seen.sequence, action, &mut log)?;
+            }
+            for s in &trial.steps()[printed..] {
+                println!("trial {k}/{trials} {:<13} {:<6} {:>8.1} ms  {}", s.step, if s.ok { "ok" } else { "FAILED" }, s.duration_ms, s.detail);
+            }
+            printed = trial.steps().len();
+            std::thread::sleep(TICK);
+        }
+        let report = trial.report(clock::monotonic_ns());
+        write_grasp_pose(run_dir, k, &report)?;
+        reports.push(report);
+    }
+    // Leave the planner idle: a planner restarted later reads this, not a grasp.
+    send_trial(ports, &mut seen.sequence, trials as u64, TrialCommandKind::Abort)?;
+    Ok(reports)
+}
+
+fn observe(ports: &Ports, seen: &mut Seen) -> anyhow::Result<()> {
+    for (slot, sub) in seen.arms.iter_mut().zip(&ports.states) {
+        while let Some(sample) = sub.receive().context("receiving arm state")? {
+            *slot = Some(*sample.payload());
+        }
+    }
+    while let Some(sample) = ports.grasp.receive().context("receiving grasp status")? {
+        match sample.payload().validate() {
+            Ok(_) => seen.grasp = Some(*sample.payload()),
+            Err(e) => tracing::warn!("grasp status rejected: {e}"),
+        }
+    }
+    if let Some(newest) = receive_newest_frame(&ports.frames)? {
+        if let Ok(view) = newest.view() {
+            let h = view.header;
+            seen.frame = Some(FrameSeen { sequence: h.header.sequence, stamp_monotonic_ns: h.header.stamp_monotonic_ns, source: h.source.as_str().to_owned() });
+        }
+    }
+    Ok(())
+}
+
+fn act(ports: &Ports, sequence: &mut u64, action: Action, log: &mut RunLog) -> anyhow::Result<()> {
+    *sequence += 1;
+    let header = MessageHeader::now(*sequence);
+    match action {
+        Action::StartGrasp { trial_id } => send_trial(ports, sequence, trial_id, TrialCommandKind::Grasp)?,
+        Action::AbortGrasp { trial_id } => send_trial(ports, sequence, trial_id, TrialCommandKind::Abort)?,
+        Action::Gripper { close, .. } => {
+            let command = if close {
+                GripperCommand::new(header, GripperCommand::GRASP, 0.0, 0.05, 20.0)
+            } else {
+                GripperCommand::new(header, GripperCommand::MOVE, 0.08, 0.1, 0.0)
+            };
+            ports.gripper.send_copy(command).map_err(|e| anyhow::anyhow!("sending the right gripper command: {e:?}"))?;
+        }
+        Action::Stretch { params } => {
+            for (publisher, p) in ports.commands.iter().zip(params) {
+                let mut command = ArmCommand::new(header, ArmCommandKind::Stretch, CommandSource::Planner);
+                command.stretch = p;
+                publisher.send_copy(command).map_err(|e| anyhow::anyhow!("sending the stretch: {e:?}"))?;
+            }
+        }
+        Action::Keepalive => {
+            for publisher in &ports.commands {
+                publisher
+                    .send_copy(ArmCommand::new(header, ArmCommandKind::Keepalive, CommandSource::Planner))
+                    .map_err(|e| anyhow::anyhow!("sending a keepalive: {e:?}"))?;
+            }
+        }
+        Action::Record(record) => log.append(&record)?,
+    }
+    Ok(())
+}
+
+fn send_trial(ports: &Ports, sequence: &mut u64, trial_id: u64, kind: TrialCommandKind) -> anyhow::Result<()> {
+    *sequence += 1;
+    ports
+        .trials
+        .send_copy(TrialCommand::new(MessageHeader::now(*sequence), trial_id, kind))
+        .map_err(|e| anyhow::anyhow!("sending the trial command: {e:?}"))?;
+    Ok(())
+}
+
+/// Restarts the simulated arms and waits until both run again under new pids.
+fn reset_simulated_arms(ports: &Ports, seen: &mut Seen, stop: &AtomicBool) -> anyhow::Result<()> {
+    let deadline = Instant::now() + RESET_TIMEOUT;
+    let pids = |ports: &Ports| -> anyhow::Result<Option<[u32; 2]>> {
+        let mut latest = None;
+        while let Some(sample) = ports.status.receive().context("receiving the supervisor status")? {
+            latest = Some(*sample.payload());
+        }
+        Ok(latest.map(|s| {
+            SIM_RESET_PROCESSES.map(|name| {
+                s.as_slice().iter().find(|p| p.name.as_str() == name && p.state == ProcessRunState::Running as u32).map_or(0, |p| p.pid)
+            })
+        }))
+    };
+    let old = loop {
+        if let Some(p) = pids(ports)?.filter(|p| p.iter().all(|&pid| pid != 0)) {
+            break p;
+        }
+        anyhow::ensure!(Instant::now() < deadline && !stop.load(Ordering::Acquire), "the torque loops are not running");
+        std::thread::sleep(TICK);
+    };
+    for pid in old {
+        // SAFETY: kill(2) with a pid the supervisor reported as its running child.
+        unsafe { libc::kill(pid as i32, libc::SIGTERM) };
+    }
+    println!("simulated cell reset: torque loops restarting (pids {} {})", old[0], old[1]);
+    loop {
+        if let Some(p) = pids(ports)?.filter(|p| p.iter().zip(&old).all(|(&new, &was)| new != 0 && new != was)) {
+            tracing::info!(left = p[0], right = p[1], "simulated arms restarted");
+            break;
+        }
+        anyhow::ensure!(Instant::now() < deadline && !stop.load(Ordering::Acquire), "the torque loops did not come back within {RESET_TIMEOUT:?}");
+        std::thread::sleep(TICK);
+    }
+    seen.arms = [None, None];
+    Ok(())
+}
+
+/// The chosen grasp in the competition's schema (SPEC §3), beside the run log.
+fn write_grasp_pose(run_dir: &std::path::Path, trial: u64, report: &Value) -> anyhow::Result<()> {
+    let Some(pose) = report["details"]["grasp"]["pose_world"].as_object() else { return Ok(()) };
+    let (p, e) = (&pose["position"], &pose["euler_xyz"]);
+    let dir = run_dir.join(format!("trial_{trial:03}"));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let grasp = json!({
+        "position_in_meters": { "x": p[0], "y": p[1], "z": p[2] },
+        "rotation_euler_xyz_in_radians": { "roll": e[0], "pitch": e[1], "yaw": e[2] },
+    });
+    let path = dir.join("grasp_pose.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&grasp)? + "\n").with_context(|| format!("writing {}", path.display()))
+}

@@ -1,0 +1,11 @@
+//! The unfolding task's trial (SPEC §1) as the supervisor runs it for `cell demo`:
+//! a transport-free state machine over arm states, the planner's grasp status and
+//! camera frames, with a timeout and a defined failure for every step; the stretch
+//! set-up it shares with `cell arm stretch`; and the run's append-only record.
+
+mod run_log;
+pub mod stretch_setup;
+mod trial;
+
+pub use run_log::RunLog;
+pub use trial::{Action, FrameSeen, Observations, Step, StepReport, StepTimeouts, Trial, TrialState};

@@ -1,0 +1,110 @@
+//! `cell demo`, the README's main command, on the embedded default (replay camera on
+//! the shared samples, the shipped models, simulated arms): two trials run to an
+//! outcome each, with their steps, a summary and the run directory; and a planner
+//! killed with SIGKILL mid-trial ends that trial with the reason (or the restarted
+//! planner resumes it) while the record keeps everything written before.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use cell_system_tests::{bin, unique_cell};
+use serde_json::Value;
+
+const STEPS: [&str; 5] = ["setup", "grasp", "close_gripper", "stretch", "capture"];
+
+/// One cell at a time: two cells' four 1 kHz loops would share the two cores.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn records(run_dir: &Path) -> Vec<Value> {
+    std::fs::read_to_string(run_dir.join("trials.jsonl")).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect()
+}
+
+fn check_trial(t: &Value) {
+    let steps: Vec<&str> = t["steps"].as_array().unwrap().iter().map(|s| s["step"].as_str().unwrap()).collect();
+    assert!(!steps.is_empty() && STEPS.starts_with(&steps), "steps out of order: {steps:?}");
+    match t["outcome"].as_str().unwrap() {
+        "succeeded" => {
+            assert_eq!(steps, STEPS);
+            assert!(t["steps"].as_array().unwrap().iter().all(|s| s["ok"] == true));
+            assert!(t["details"]["stretch"]["final_distance_m"].as_f64().unwrap() > t["details"]["stretch"]["start_distance_m"].as_f64().unwrap());
+        }
+        "failed" => {
+            assert_eq!(t["failed_step"], *steps.last().unwrap(), "{t}");
+            assert!(!t["reason"].as_str().unwrap().is_empty());
+        }
+        other => panic!("trial outcome {other}: {t}"),
+    }
+    assert!(t["timing_ms"]["total"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn demo_runs_two_trials_and_writes_the_run_directory() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let runs = tempfile::tempdir().unwrap();
+    let out = Command::new(bin("cell"))
+        .args(["demo", "--trials", "2", "--json", "--name", &unique_cell("demo"), "--runs-dir", runs.path().to_str().unwrap()])
+        .stderr(Stdio::null())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    assert!(stdout.contains(" trial | outcome"), "summary table: {stdout}");
+    let report: Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let trials = report["trials"].as_array().unwrap();
+    assert_eq!(trials.len(), 2);
+    trials.iter().for_each(check_trial);
+    let run_dir = PathBuf::from(report["run_dir"].as_str().unwrap());
+    assert!(run_dir.starts_with(runs.path()) && run_dir.join("report.json").is_file());
+    let log = records(&run_dir);
+    assert_eq!(log[0]["event"], "run_start");
+    assert!(log[0]["note"].as_str().unwrap().contains("simulated"));
+    let ends: Vec<&Value> = log.iter().filter(|r| r["event"] == "trial_end").collect();
+    assert_eq!(ends.len(), 2);
+    for (t, end) in trials.iter().zip(ends) {
+        assert_eq!(end["report"]["outcome"], t["outcome"]);
+        let grasp = run_dir.join(format!("trial_{:03}/grasp_pose.json", t["trial"].as_u64().unwrap()));
+        if t["details"]["grasp"].is_object() {
+            let pose: Value = serde_json::from_str(&std::fs::read_to_string(grasp).unwrap()).unwrap();
+            assert!(pose["position_in_meters"]["z"].as_f64().unwrap().is_finite());
+            assert!(pose["rotation_euler_xyz_in_radians"]["yaw"].as_f64().unwrap().is_finite());
+        }
+    }
+}
+
+#[test]
+fn killing_the_planner_mid_trial_ends_or_resumes_it_and_keeps_the_record() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let runs = tempfile::tempdir().unwrap();
+    let cell = unique_cell("demokill");
+    let mut demo = Command::new(bin("cell"))
+        .args(["demo", "--trials", "1", "--json", "--name", &cell, "--runs-dir", runs.path().to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(demo.stdout.take().unwrap()).lines();
+    let first = lines.next().unwrap().unwrap();
+    let run_dir = PathBuf::from(first.rsplit("run directory ").next().unwrap());
+    // Once the grasp step has begun, kill -9 the planner.
+    let start = Instant::now();
+    while !records(&run_dir).iter().any(|r| r["event"] == "step_start" && r["step"] == "grasp") {
+        assert!(start.elapsed() < Duration::from_secs(90), "the grasp step never began");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let before = records(&run_dir);
+    let status = Command::new(bin("cell")).args(["status", "--name", &cell, "--json"]).output().unwrap();
+    let status: Value = serde_json::from_slice(&status.stdout).unwrap();
+    let planner = status["processes"].as_array().unwrap().iter().find(|p| p["name"] == "planner").unwrap()["pid"].as_u64().unwrap();
+    unsafe { libc::kill(planner as i32, libc::SIGKILL) };
+    let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
+    assert!(demo.wait().unwrap().success(), "{rest:?}");
+    let report: Value = serde_json::from_str(rest.last().unwrap()).unwrap();
+    let trial = &report["trials"][0];
+    check_trial(trial);
+    // Every record written before the kill is still there, in order.
+    let after = records(&run_dir);
+    assert_eq!(&after[..before.len()], &before[..]);
+    assert_eq!(after.last().unwrap()["event"], "trial_end");
+}
