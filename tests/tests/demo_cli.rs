@@ -71,6 +71,17 @@ fn demo_runs_two_trials_and_writes_the_run_directory() {
             assert!(pose["rotation_euler_xyz_in_radians"]["yaw"].as_f64().unwrap().is_finite());
         }
     }
+    // `cell runs` reads the same outcomes back from the record.
+    let show = cell_system_tests::run_cell(&["runs", "show", run_dir.to_str().unwrap(), "--json"]);
+    let shown: Value = serde_json::from_slice(&show.stdout).unwrap();
+    let outcomes = |v: &Value| v.as_array().unwrap().iter().map(|t| t["outcome"].clone()).collect::<Vec<_>>();
+    assert_eq!(outcomes(&shown["trials"]), outcomes(&report["trials"]));
+    let list = cell_system_tests::run_cell(&["runs", "list", "--runs-dir", runs.path().to_str().unwrap(), "--json"]);
+    let listed: Value = serde_json::from_slice(&list.stdout).unwrap();
+    assert_eq!(listed[0]["trials"], 2);
+    let empty = tempfile::tempdir().unwrap();
+    let out = cell_system_tests::run_cell(&["runs", "show", empty.path().to_str().unwrap()]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("no trials.jsonl"));
 }
 
 #[test]

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use cell_contract::{ArmId, ArmMode, GraspCandidates, HoldingMoveState, HoldingPose, MessageHeader};
+use cell_contract::{ArmId, ArmMode, GraspAttemptState, GraspCandidates, HoldingMoveState, HoldingPose, MessageHeader};
 use cell_system_tests::{arms_only_config, unique_cell, ArmWatch, RunningCell};
 use motion_planner::benchmark_scene::{candidate, sheet_grasp, standard_grasps};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -149,30 +149,33 @@ fn the_shipped_cell_executes_a_grasp_the_model_detected() {
     // without the cloth), inference with the shipped models, planner, both arms.
     let mut cell = RunningCell::start(&unique_cell("planner-model"), &[]);
     let right = ArmWatch::start(&cell.name, ArmId::Right);
-    let node = cell_ipc::CellNode::create(&cell.name, &format!("test-candidates-{}", std::process::id())).unwrap();
-    let lists = node.candidates_subscriber().unwrap();
+    let node = cell_ipc::CellNode::create(&cell.name, &format!("test-grasp-status-{}", std::process::id())).unwrap();
+    let status = node.grasp_status_subscriber().unwrap();
     cell.wait_all_running(Duration::from_secs(30));
-    let mut seen: Vec<Isometry3<f64>> = Vec::new();
     let start = Instant::now();
-    let end = loop {
-        while let Some(list) = lists.receive().unwrap() {
-            seen.extend(list.as_slice().iter().map(|c| cell_contract::transform_conversion::transform_to_isometry(&c.world_from_grasp.column_major)));
+    let mut last = None;
+    let (end, chosen) = loop {
+        while let Some(s) = status.receive().unwrap() {
+            s.validate().unwrap();
+            last = Some(*s);
         }
-        if let Some(s) = right.latest().filter(|s| s.completed_trajectory_id != 0 && s.mode == ArmMode::Holding as u32) {
-            break s;
+        let done = last.filter(|s| s.state == GraspAttemptState::Succeeded as u32);
+        if let (Some(chosen), Some(end)) = (done, right.latest().filter(|s| s.completed_trajectory_id != 0 && s.mode == ArmMode::Holding as u32)) {
+            break (end, chosen);
         }
-        assert!(start.elapsed() < Duration::from_secs(40), "no grasp motion completed; {} candidates seen", seen.len());
+        assert!(start.elapsed() < Duration::from_secs(40), "no grasp motion completed; planner status {:?}", last.map(|s| s.detail));
         std::thread::sleep(Duration::from_millis(20));
     };
     assert_eq!(end.fault_flags, 0);
-    // At one of the detected grasps, deepened by planner.grasp_depth_m.
+    assert_eq!((chosen.trial_id, end.completed_trajectory_id), (1, chosen.trajectory_id), "`cell up` asks for trial 1");
+    assert!(chosen.frame_sequence > 0 && chosen.confidence > 0.0);
+    // At the detected grasp the planner reports, deepened by planner.grasp_depth_m.
     let cfg = cell_config::load_embedded_default().unwrap().config;
     let tcp = cfg.arms.right.base.to_isometry() * cell_contract::transform_conversion::transform_to_isometry(&end.base_from_tcp.column_major);
-    let nearest = seen
-        .iter()
-        .map(|g| (tcp.translation.vector - (g.translation.vector + g.rotation * Vector3::new(0.0, 0.0, cfg.planner.grasp_depth_m))).norm())
-        .fold(f64::INFINITY, f64::min);
-    assert!(nearest < 0.005, "TCP {nearest:.4} m from the nearest detected grasp ({} seen)", seen.len());
+    let g = cell_contract::transform_conversion::transform_to_isometry(&chosen.world_from_grasp.column_major);
+    let target = g.translation.vector + g.rotation * Vector3::new(0.0, 0.0, cfg.planner.grasp_depth_m);
+    let error = (tcp.translation.vector - target).norm();
+    assert!(error < 0.005, "TCP {error:.4} m from the chosen detected grasp");
 }
 
 /// The shipped description with inference off (the replay camera stays on), in `dir`.

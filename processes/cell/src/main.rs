@@ -11,6 +11,7 @@ mod down;
 mod holding_arm;
 mod live_view;
 mod plan;
+mod runs;
 mod status;
 mod trial_runner;
 mod up;
@@ -134,6 +135,11 @@ enum Command {
         #[arg(long)]
         overlay: Option<PathBuf>,
     },
+    /// The records of `cell demo` runs, read back from their trials.jsonl.
+    Runs {
+        #[command(subcommand)]
+        command: RunsCommand,
+    },
     /// ICRA 2024 dataset tools.
     Dataset {
         #[command(subcommand)]
@@ -175,6 +181,23 @@ enum ArmCommand {
 
 fn arm_name(s: &str) -> Result<ArmId, String> {
     ArmId::from_name(s).ok_or_else(|| format!("`{s}`: expected left or right"))
+}
+
+#[derive(Subcommand)]
+enum RunsCommand {
+    /// Every run directory under DIR with its trials' outcomes.
+    List {
+        #[arg(long, default_value = "runs")]
+        runs_dir: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// One run's trials, step by step (also a run that stopped early).
+    Show {
+        run_dir: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Subcommand)]
@@ -240,6 +263,8 @@ fn main() -> ExitCode {
             .load()
             .map_err(anyhow::Error::msg)
             .and_then(|(loaded, _)| detect::run(&loaded, &detect::DetectRequest { input, depth, model, json, overlay })),
+        Command::Runs { command: RunsCommand::List { runs_dir, json } } => runs::list(&runs_dir, json),
+        Command::Runs { command: RunsCommand::Show { run_dir, json } } => runs::show(&run_dir, json),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
         Command::Dataset { command: DatasetCommand::Check { root, json } } => dataset::check(&root, json),
     };

@@ -18,6 +18,7 @@ use anyhow::Context;
 use cell_config::CellConfig;
 use cell_contract::{clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, GraspAttemptStatus, GripperCommand, MessageHeader, ProcessRunState, TrialCommand, TrialCommandKind};
 use cell_ipc::{receive_newest_frame, ArmCommandPublisher, ArmStateSubscriber, CellNode, FrameSubscriber, GraspStatusSubscriber, GripperCommandPublisher, StatusSubscriber, TrialCommandPublisher};
+use cell_ipc::iceoryx2::port::update_connections::UpdateConnections;
 use serde_json::{json, Value};
 use trial_sequencer::{Action, FrameSeen, Observations, RunLog, StepTimeouts, Trial};
 
@@ -138,6 +139,9 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
 }
 
 fn observe(ports: &Ports, seen: &mut Seen) -> anyhow::Result<()> {
+    // A restarted planner gets the current trial command from the history, which
+    // iceoryx2 delivers when the publisher updates its connections.
+    ports.trials.update_connections().map_err(|e| anyhow::anyhow!("trial command connections: {e:?}"))?;
     for (slot, sub) in seen.arms.iter_mut().zip(&ports.states) {
         while let Some(sample) = sub.receive().context("receiving arm state")? {
             *slot = Some(*sample.payload());

@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use cell_config::LoadedConfig;
 use cell_contract::{ArmCommand, ArmCommandKind, ArmId, CommandSource, MessageHeader, SupervisorControl, TrialCommand, TrialCommandKind};
+use cell_ipc::iceoryx2::port::update_connections::UpdateConnections;
 use cell_ipc::iceoryx2::prelude::*;
 use cell_ipc::{cleanup_dead_nodes, list_cell_nodes, CellNode, NodeLiveness};
 use cell_process::{systemd, ProcessArgs};
@@ -135,6 +136,13 @@ pub fn supervise(loaded: &LoadedConfig, cell: &str, args: &ProcessArgs, options:
                 if matches!(event, SupervisionEvent::Exited { .. }) {
                     // Before the restart, so the new instance never meets stale ports.
                     cleanup_dead_nodes(&names.prefix());
+                }
+            }
+            // A planner that (re)connects gets the request from the history; iceoryx2
+            // delivers it when the publisher updates its connections.
+            if let Some(publisher) = &first_attempt {
+                if let Err(e) = publisher.update_connections() {
+                    tracing::warn!(error = ?e, "trial command connections");
                 }
             }
             for publisher in &arm_keepalives {

@@ -327,7 +327,7 @@ fn unknown_service() {
     // ... which also leaves inference and the planner without a frame publisher.
     let e = error_for(&errs, "process[1].subscribes[0]");
     assert!(e.message.contains("no enabled process publishes it"));
-    let e = error_for(&errs, "process[2].subscribes[3]");
+    let e = error_for(&errs, "process[2].subscribes[4]");
     assert!(e.message.contains("process `planner` subscribes to `camera/frame`"), "{}", e.message);
     assert_eq!(errs.len(), 3, "{errs}");
 }
@@ -351,7 +351,7 @@ fn subscriber_without_publisher() {
         e.message
     );
     // The planner's cloth comes from the frames too.
-    assert!(error_for(&errs, "process[2].subscribes[3]").message.contains("process `planner`"));
+    assert!(error_for(&errs, "process[2].subscribes[4]").message.contains("process `planner`"));
     assert_eq!(errs.len(), 2, "{errs}");
 
     // Disabling the camera has the same effect.

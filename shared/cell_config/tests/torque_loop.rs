@@ -673,7 +673,7 @@ fn unknown_or_unpublished_subscriptions_still_fail() {
     // The planner reads the right arm's state as well.
     assert_eq!(errs.len(), 2, "{errs}");
     assert!(error_for(&errs, "process[3].subscribes[3]").message.contains("`arm/right/state`"));
-    assert!(error_for(&errs, "process[2].subscribes[2]").message.contains("process `planner`"));
+    assert!(error_for(&errs, "process[2].subscribes[3]").message.contains("process `planner`"));
 }
 
 #[test]

@@ -52,6 +52,16 @@ impl Rig {
         trial.tick(&o).into_iter().filter(|a| !matches!(a, Action::Record(_))).collect()
     }
 
+    /// A trial 1 past its setup, the planner's grasp done and the gripper told to close.
+    fn closing(&mut self) -> Trial {
+        let mut trial = Trial::new(1, &self.cfg, TIMEOUTS, self.now);
+        self.tick(&mut trial, 10);
+        self.planner(1, GraspAttemptState::Succeeded, "");
+        self.tick(&mut trial, 10);
+        self.tick(&mut trial, 10);
+        trial
+    }
+
     fn planner(&mut self, trial_id: u64, state: GraspAttemptState, detail: &str) {
         let mut s = GraspAttemptStatus::new(MessageHeader::new(1, self.now), trial_id, state, detail);
         s.holding_pose = HoldingPose::Default as u32;
@@ -122,11 +132,7 @@ fn a_planner_failure_ends_the_trial_at_the_grasp_without_touching_the_grippers()
 #[test]
 fn a_gripper_that_never_closes_times_out_and_opens_again() {
     let mut rig = Rig::new();
-    let mut trial = Trial::new(1, &rig.cfg, TIMEOUTS, rig.now);
-    rig.tick(&mut trial, 10);
-    rig.planner(1, GraspAttemptState::Succeeded, "");
-    rig.tick(&mut trial, 10);
-    rig.tick(&mut trial, 10);
+    let mut trial = rig.closing();
     let actions = rig.tick(&mut trial, 2_100);
     assert_eq!(actions, [Action::Gripper { arm: ArmId::Right, close: false }]);
     let TrialState::Failed { step, reason } = trial.state() else { panic!() };
@@ -137,11 +143,7 @@ fn a_gripper_that_never_closes_times_out_and_opens_again() {
 #[test]
 fn a_fault_during_the_stretch_fails_the_trial_and_releases_the_right_gripper() {
     let mut rig = Rig::new();
-    let mut trial = Trial::new(1, &rig.cfg, TIMEOUTS, rig.now);
-    rig.tick(&mut trial, 10);
-    rig.planner(1, GraspAttemptState::Succeeded, "");
-    rig.tick(&mut trial, 10);
-    rig.tick(&mut trial, 10);
+    let mut trial = rig.closing();
     rig.arms[1].gripper_grasped = 1;
     rig.tick(&mut trial, 10);
     rig.tick(&mut trial, 10);
