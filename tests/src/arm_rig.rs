@@ -116,11 +116,9 @@ pub fn arms_only_config(dir: &Path) -> PathBuf {
     let text = text
         .replacen("binary = \"cell-camera\"\nargs = []\nenabled = true", "binary = \"cell-camera\"\nargs = []\nenabled = false", 1)
         .replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n")
-        .replace("name = \"planner\"\n", "name = \"planner\"\nenabled = false\n")
-        // libfranka's 20 lost commands in a row is a ~20 ms stall of the loop; this
-        // shared non-RT VM stalls up to 40 ms now and then (SPEC §6). The reflex
-        // itself is tested on the simulated arm (fr3_hardware), not here.
-        .replacen("max_consecutive_lost = 20", "max_consecutive_lost = 200", 1);
+        .replace("name = \"planner\"\n", "name = \"planner\"\nenabled = false\n");
+    // The reflex itself is tested on the simulated arm (fr3_hardware), not here.
+    let text = crate::tolerate_vm_stalls(text);
     let path = dir.join("cell.toml");
     std::fs::write(&path, text).expect("writing the test config");
     path

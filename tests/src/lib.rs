@@ -11,7 +11,9 @@ use cell_contract::{ProcessRunState, ProcessStatus, SupervisorStatus};
 use cell_ipc::{CellNode, StatusSubscriber};
 
 mod arm_rig;
+mod shipped_config;
 pub use arm_rig::{arms_only_config, ArmWatch, TestPlanner};
+pub use shipped_config::{shipped_config, tolerate_vm_stalls};
 
 pub fn shared_samples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/icra2024")

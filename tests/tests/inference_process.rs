@@ -17,15 +17,20 @@ fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(path)
 }
 
-/// The shipped description with `[inference]`'s models replaced (absolute paths).
+/// The shipped description with `[inference]`'s models replaced.
 fn config_with_models(dir: &Path, dense: &Path, locnet: &Path) -> PathBuf {
-    let text = std::fs::read_to_string(repo("rt_config/cell.toml")).unwrap()
-        .replacen("dense_model = \"../models/cedirnet_atto_synthetic.onnx\"", &format!("dense_model = {:?}", dense.display().to_string()), 1)
-        .replacen("locnet_model = \"../models/locnet.onnx\"", &format!("locnet_model = {:?}", locnet.display().to_string()), 1)
-        .replacen("dir = \"../../shared/data/icra2024\"", "dir = \"/nonexistent\"", 1);
-    let path = dir.join("cell.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    cell_system_tests::shipped_config(dir, |text| {
+        let line = |key: &str, p: &Path| format!("{key} = {:?}", p.display().to_string());
+        let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+        for l in lines.iter_mut() {
+            if l.starts_with("dense_model = ") {
+                *l = line("dense_model", dense);
+            } else if l.starts_with("locnet_model = ") {
+                *l = line("locnet_model", locnet);
+            }
+        }
+        lines.join("\n") + "\n"
+    })
 }
 
 struct Inference(Child);

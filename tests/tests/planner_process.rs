@@ -147,7 +147,9 @@ fn the_shipped_cell_executes_a_grasp_the_model_detected() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     // The whole shipped graph: replay camera (synthetic depth: the planner plans
     // without the cloth), inference with the shipped models, planner, both arms.
-    let mut cell = RunningCell::start(&unique_cell("planner-model"), &[]);
+    let dir = tempfile::tempdir().unwrap();
+    let config = cell_system_tests::shipped_config(dir.path(), cell_system_tests::tolerate_vm_stalls);
+    let mut cell = RunningCell::start(&unique_cell("planner-model"), &["--config", &config.display().to_string()]);
     let right = ArmWatch::start(&cell.name, ArmId::Right);
     let node = cell_ipc::CellNode::create(&cell.name, &format!("test-grasp-status-{}", std::process::id())).unwrap();
     let status = node.grasp_status_subscriber().unwrap();
@@ -180,14 +182,7 @@ fn the_shipped_cell_executes_a_grasp_the_model_detected() {
 
 /// The shipped description with inference off (the replay camera stays on), in `dir`.
 fn without_inference(dir: &Path) -> PathBuf {
-    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rt_config/cell.toml");
-    let samples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/icra2024");
-    let text = std::fs::read_to_string(shipped).unwrap()
-        .replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n")
-        .replacen("dir = \"../../shared/data/icra2024\"", &format!("dir = {:?}", samples.display().to_string()), 1);
-    let path = dir.join("cell.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    cell_system_tests::shipped_config(dir, |text| text.replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n"))
 }
 
 #[test]

@@ -1,0 +1,25 @@
+//! The shipped cell description copied into a test's directory, its relative paths
+//! (models, replay samples) made absolute so they still resolve there.
+
+use std::path::{Path, PathBuf};
+
+/// `rt_config/cell.toml` with `edit` applied, written to `dir/cell.toml`.
+pub fn shipped_config(dir: &Path, edit: impl FnOnce(String) -> String) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let absolute = |p: &str| format!("{:?}", root.join(p).display().to_string());
+    let text = std::fs::read_to_string(root.join("rt_config/cell.toml"))
+        .expect("rt_config/cell.toml")
+        .replacen("\"../models/cedirnet_atto_synthetic.onnx\"", &absolute("models/cedirnet_atto_synthetic.onnx"), 1)
+        .replacen("\"../models/locnet.onnx\"", &absolute("models/locnet.onnx"), 1)
+        .replacen("\"../../shared/data/icra2024\"", &absolute("../shared/data/icra2024"), 1);
+    let path = dir.join("cell.toml");
+    std::fs::write(&path, edit(text)).expect("writing the test config");
+    path
+}
+
+/// libfranka's 20 lost commands in a row is a ~20 ms stall of the loop; this shared
+/// non-RT VM stalls that long now and then, more so while the grasp model runs
+/// (SPEC §6). Tests of what the cell does, not of the reflex, allow more.
+pub fn tolerate_vm_stalls(text: String) -> String {
+    text.replacen("max_consecutive_lost = 20", "max_consecutive_lost = 200", 1)
+}
