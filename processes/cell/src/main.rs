@@ -2,6 +2,7 @@
 
 mod arm;
 mod candidates;
+mod coverage;
 mod dataset;
 mod demo;
 mod detect;
@@ -135,6 +136,29 @@ enum Command {
         #[arg(long)]
         overlay: Option<PathBuf>,
     },
+    /// The cloth's area in a result observation (competition and paper definitions)
+    /// and its coverage against the item's reference.
+    Coverage {
+        /// An observation directory (camera_intrinsics.json, depth_map.tiff).
+        observation: PathBuf,
+        /// Cloth mask of the left image (PNG, nonzero = cloth).
+        #[arg(long)]
+        mask: PathBuf,
+        /// Cloth mask of the right image: the paper's area averages both.
+        #[arg(long)]
+        mask_right: Option<PathBuf>,
+        /// Distance of the paper's pixel area, metres (default: the mask's mean depth).
+        #[arg(long)]
+        distance_m: Option<f64>,
+        /// The `cell coverage --json` output for the item stretched by hand.
+        #[arg(long, conflicts_with = "reference_area_m2")]
+        reference: Option<PathBuf>,
+        /// The reference area instead, square metres (both definitions).
+        #[arg(long)]
+        reference_area_m2: Option<f64>,
+        #[arg(long)]
+        json: bool,
+    },
     /// The records of `cell demo` runs, read back from their trials.jsonl.
     Runs {
         #[command(subcommand)]
@@ -263,6 +287,9 @@ fn main() -> ExitCode {
             .load()
             .map_err(anyhow::Error::msg)
             .and_then(|(loaded, _)| detect::run(&loaded, &detect::DetectRequest { input, depth, model, json, overlay })),
+        Command::Coverage { observation, mask, mask_right, distance_m, reference, reference_area_m2, json } => {
+            coverage::run(&coverage::CoverageRequest { observation, mask, mask_right, distance_m, reference, reference_area_m2, json })
+        }
         Command::Runs { command: RunsCommand::List { runs_dir, json } } => runs::list(&runs_dir, json),
         Command::Runs { command: RunsCommand::Show { run_dir, json } } => runs::show(&run_dir, json),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
