@@ -5,6 +5,7 @@ mod candidates;
 mod coverage;
 mod dataset;
 mod demo;
+mod eval_elo;
 mod detect;
 mod detection_overlay;
 mod ik;
@@ -159,6 +160,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Evaluation of unfolding results.
+    Eval {
+        #[command(subcommand)]
+        command: EvalCommand,
+    },
     /// The records of `cell demo` runs, read back from their trials.jsonl.
     Runs {
         #[command(subcommand)]
@@ -205,6 +211,20 @@ enum ArmCommand {
 
 fn arm_name(s: &str) -> Result<ArmId, String> {
     ArmId::from_name(s).ok_or_else(|| format!("`{s}`: expected left or right"))
+}
+
+#[derive(Subcommand)]
+enum EvalCommand {
+    /// Pairwise judgements (CSV: model_a,model_b,result with result a, b or tie) fitted
+    /// with a Bayesian Bradley-Terry model: ELO-like scores with 95 % credible intervals.
+    Elo {
+        judgements: PathBuf,
+        /// The models the file may name, comma-separated (default: any).
+        #[arg(long, value_delimiter = ',')]
+        models: Option<Vec<String>>,
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Subcommand)]
@@ -290,6 +310,7 @@ fn main() -> ExitCode {
         Command::Coverage { observation, mask, mask_right, distance_m, reference, reference_area_m2, json } => {
             coverage::run(&coverage::CoverageRequest { observation, mask, mask_right, distance_m, reference, reference_area_m2, json })
         }
+        Command::Eval { command: EvalCommand::Elo { judgements, models, json } } => eval_elo::run(&judgements, models.as_deref(), json),
         Command::Runs { command: RunsCommand::List { runs_dir, json } } => runs::list(&runs_dir, json),
         Command::Runs { command: RunsCommand::Show { run_dir, json } } => runs::show(&run_dir, json),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
