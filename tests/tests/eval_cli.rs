@@ -18,7 +18,7 @@ fn elo_recovers_the_ranking_of_synthetic_judgements() {
         rng ^= rng << 17;
         let u = (rng >> 11) as f64 / (1u64 << 53) as f64;
         let (a, b) = (strengths[i % 3], strengths[(i + 1 + i / 3 % 2) % 3]);
-        let p = 1.0 / (1.0 + (-(a.1 - b.1) as f64).exp());
+        let p: f64 = 1.0 / (1.0 + (b.1 - a.1).exp());
         let result = if (u - p).abs() < 0.03 { "tie" } else if u < p { "a" } else { "b" };
         csv.push_str(&format!("{},{},{result}\n", a.0, b.0));
     }
