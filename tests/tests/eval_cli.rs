@@ -9,7 +9,7 @@ fn elo_recovers_the_ranking_of_synthetic_judgements() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("judgements.csv");
     // Strengths 6dof 1.2 > 3dof 0.3 > heuristic -0.8; 600 judgements from a fixed sequence.
-    let strengths = [("cedirnet_6dof", 1.2), ("cedirnet_3dof", 0.3), ("heuristic", -0.8)];
+    let strengths: [(&str, f64); 3] = [("cedirnet_6dof", 1.2), ("cedirnet_3dof", 0.3), ("heuristic", -0.8)];
     let mut rng = 0x2545F4914F6CDD1Du64;
     let mut csv = String::from("model_a,model_b,result\n");
     for i in 0..600 {
