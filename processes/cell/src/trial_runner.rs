@@ -23,8 +23,6 @@ use serde_json::{json, Value};
 use trial_sequencer::{Action, FrameSeen, Observations, RunLog, StepTimeouts, Trial};
 
 const TICK: Duration = Duration::from_millis(10);
-/// The first trial's setup includes the cell's start (models loading, arms starting).
-pub const TIMEOUTS: StepTimeouts = StepTimeouts { setup_ms: 60_000, grasp_ms: 120_000, close_gripper_ms: 5_000, stretch_ms: 60_000, capture_ms: 10_000 };
 const RESET_TIMEOUT: Duration = Duration::from_secs(30);
 const SIM_RESET_PROCESSES: [&str; 2] = ["torque_loop_left", "torque_loop_right"];
 
@@ -113,7 +111,15 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
         if k > 1 {
             reset_simulated_arms(ports, &mut seen, stop).with_context(|| format!("resetting the simulated cell before trial {k}"))?;
         }
-        let mut trial = Trial::new(k, config, TIMEOUTS, clock::monotonic_ns());
+        let t = &config.trial;
+        let timeouts = StepTimeouts {
+            setup_ms: t.setup_timeout_ms,
+            grasp_ms: t.grasp_timeout_ms,
+            close_gripper_ms: t.close_gripper_timeout_ms,
+            stretch_ms: t.stretch_timeout_ms,
+            capture_ms: t.capture_timeout_ms,
+        };
+        let mut trial = Trial::new(k, config, timeouts, clock::monotonic_ns());
         log.append(&json!({ "event": "trial_start", "trial": k }))?;
         let mut printed = 0;
         while !trial.is_done() && !stop.load(Ordering::Acquire) {

@@ -37,7 +37,7 @@ pub use schema::{
     ArmBackend, ArmConfig, ArmsConfig, CameraConfig, CameraSource, CellConfig, CellSection,
     ClothConfig, FrameQos, HealthQos, HoldingConfig, InferenceConfig, Intrinsics, Pose, ProcessConfig, QosConfig,
     RealtimeConfig, ReplayConfig, SimConfig, StretchConfig, SupervisorConfig, TorqueLoopConfig,
-    BoxObstacle, ClothObstacleConfig, PlannerConfig, WorldConfig,
+    BoxObstacle, ClothObstacleConfig, PlannerConfig, TrialConfig, WorldConfig,
 };
 pub use services::{is_known_service, FRAME_SERVICE, HEALTH_SERVICE, KNOWN_SERVICES};
 pub use validate::{validate, Violation, EXTERNAL_INPUT_SERVICES, SUPERVISOR_SERVICES};

@@ -63,6 +63,7 @@ pub fn validate(config: &CellConfig) -> Vec<Violation> {
     world(&mut c, config);
     planner(&mut c, config);
     inference(&mut c, config);
+    trial(&mut c, config);
     processes(&mut c, config);
     c.out
 }
@@ -798,6 +799,19 @@ fn inference(c: &mut Checker, cfg: &CellConfig) {
         c.push("inference.depth_range_m", format!("inference.depth_range_m = {}: expected [min, max] with 0.05 <= min < max <= 20 (metres)", fmt_floats(&i.depth_range_m)));
     }
     c.range_i("inference.frame_timeout_ms", i.frame_timeout_ms, 100, 600_000, "milliseconds");
+}
+
+fn trial(c: &mut Checker, cfg: &CellConfig) {
+    let t = &cfg.trial;
+    for (key, v) in [
+        ("trial.setup_timeout_ms", t.setup_timeout_ms),
+        ("trial.grasp_timeout_ms", t.grasp_timeout_ms),
+        ("trial.close_gripper_timeout_ms", t.close_gripper_timeout_ms),
+        ("trial.stretch_timeout_ms", t.stretch_timeout_ms),
+        ("trial.capture_timeout_ms", t.capture_timeout_ms),
+    ] {
+        c.range_i(key, v, 100, 600_000, "milliseconds");
+    }
 }
 
 /// `cpu`, `cuda`, `tensorrt` (or `trt`), each optionally `:N`.

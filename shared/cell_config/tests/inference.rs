@@ -1,4 +1,4 @@
-//! `[inference]`: the shipped values and precise errors for bad ones.
+//! `[inference]` and `[trial]`: the shipped values and precise errors for bad ones.
 
 mod common;
 use common::{edited, line_of, only_error, FILE};
@@ -40,4 +40,16 @@ fn gpu_providers_are_accepted() {
         let text = edited("execution_provider = \"cpu\"", &format!("execution_provider = \"{provider}\""));
         cell_config::parse_str(&text, FILE, std::path::Path::new(".")).unwrap_or_else(|e| panic!("{provider}: {e}"));
     }
+}
+
+#[test]
+fn trial_timeouts_are_shipped_and_checked() {
+    let c = cell_config::load_embedded_default().unwrap().config;
+    assert_eq!((c.trial.grasp_timeout_ms, c.trial.close_gripper_timeout_ms), (120_000, 5_000));
+    let text = edited("stretch_timeout_ms = 60000", "stretch_timeout_ms = 50");
+    let e = only_error(&text);
+    assert_eq!(
+        e.to_string(),
+        format!("{FILE}:{}: trial.stretch_timeout_ms = 50: expected 100..=600000 (milliseconds)", line_of(&text, "stretch_timeout_ms = 50"))
+    );
 }

@@ -14,6 +14,7 @@ mod qos;
 mod sim;
 mod supervisor;
 mod torque_loop;
+mod trial;
 mod world;
 
 pub use arms::{ArmBackend, ArmConfig, ArmsConfig, HoldingConfig};
@@ -26,6 +27,7 @@ pub use sim::{ClothConfig, SimConfig};
 pub use supervisor::SupervisorConfig;
 pub use torque_loop::{RealtimeConfig, StretchConfig, TorqueLoopConfig};
 pub use planner::PlannerConfig;
+pub use trial::TrialConfig;
 pub use world::{BoxObstacle, ClothObstacleConfig, WorldConfig};
 
 use serde::{Deserialize, Serialize};
@@ -45,6 +47,7 @@ pub struct CellConfig {
     pub world: WorldConfig,
     pub planner: PlannerConfig,
     pub inference: InferenceConfig,
+    pub trial: TrialConfig,
     /// The process graph, in start order (`[[process]]` tables).
     #[serde(rename = "process")]
     pub processes: Vec<ProcessConfig>,
