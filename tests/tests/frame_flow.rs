@@ -72,9 +72,12 @@ fn replayed_frames_reach_other_processes_zero_copy_without_gaps() {
     );
     assert_eq!(inference.rejected, 0);
     assert!(inference.published > 0, "the inference process ran no frame");
-    // Every frame the camera sent was run or counted as skipped (a few in flight).
+    // Every frame the camera sent was run or counted as skipped, but for those in
+    // flight: the counts travel by heartbeat (100 ms) and the supervisor's tick
+    // (50 ms), and a frame may be in the model; a second of frames bounds them.
     let accounted = inference.published + inference.skipped;
-    assert!(accounted + 5 >= camera.published && accounted <= camera.published, "camera {} vs ran + skipped {accounted}", camera.published);
+    let in_flight = 15;
+    assert!(accounted + in_flight >= camera.published && accounted <= camera.published, "camera {} vs ran + skipped {accounted}", camera.published);
     // A candidate list for every frame run (the last few may be in flight), and the
     // fields of the same frames (the test misses some: their queue is one deep).
     assert!(candidate_frames.len() as u64 + 5 >= inference.published, "lists seen {} of {}", candidate_frames.len(), inference.published);

@@ -5,7 +5,7 @@
 //! A sample directory brings its own camera and arm poses and, like the replay
 //! camera, a synthetic fronto-parallel depth plane through the annotated grasp when
 //! it has no depth map. A bare image takes the cell description's camera
-//! (intrinsics, pose) and arms (bases, the holding arm at `holding.q_default`) and,
+//! (intrinsics, pose) and arms (bases; the holding arm at `holding.q_default`, the other at its `q_start`) and,
 //! without `--depth`, a plane at `camera.replay.fallback_depth_m`. The output says
 //! which depth was used.
 
@@ -14,10 +14,10 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use cell_config::LoadedConfig;
-use cell_contract::{ArmId, CameraIntrinsics, DepthSource, FrameLayout};
-use cell_contract::transform_conversion::transform_to_isometry;
-use grasp_detection::{CameraFrame, Detection};
-use nalgebra::{Isometry3, Point3};
+use cell_contract::transform_conversion::isometry_to_transform;
+use cell_contract::{CameraIntrinsics, DepthSource, FrameLayout};
+use grasp_detection::{CameraFrame, Detection, FrameGeometry};
+use nalgebra::Isometry3;
 use serde_json::{json, Value};
 
 pub struct DetectRequest {
@@ -36,29 +36,14 @@ struct OwnedFrame {
     depth: Vec<f32>,
     width: usize,
     height: usize,
-    intrinsics: CameraIntrinsics,
-    world_from_camera: Isometry3<f64>,
-    left_base: Point3<f64>,
-    right_base: Point3<f64>,
-    left_tcp: Point3<f64>,
+    geometry: FrameGeometry,
     depth_note: String,
     depth_measured: bool,
 }
 
 impl OwnedFrame {
     fn view(&self) -> CameraFrame<'_> {
-        CameraFrame {
-            rgb: &self.rgb,
-            depth: &self.depth,
-            width: self.width,
-            height: self.height,
-            intrinsics: self.intrinsics,
-            world_from_camera: self.world_from_camera,
-            left_base: self.left_base,
-            right_base: self.right_base,
-            left_tcp: self.left_tcp,
-            depth_measured: self.depth_measured,
-        }
+        CameraFrame::from_parts(&self.rgb, &self.depth, self.width, self.height, &self.geometry, self.depth_measured)
     }
 }
 
@@ -91,7 +76,7 @@ pub fn run(loaded: &LoadedConfig, request: &DetectRequest) -> anyhow::Result<Exi
     }
     if let Some(path) = &request.overlay {
         let mut image = image::RgbImage::from_raw(frame.width as u32, frame.height as u32, frame.rgb.clone()).context("overlay image")?;
-        crate::detection_overlay::draw(&mut image, &detection, &frame.intrinsics);
+        crate::detection_overlay::draw(&mut image, &detection, &frame.geometry.intrinsics);
         image.save(path).with_context(|| format!("writing the overlay {}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
@@ -111,7 +96,6 @@ fn sample_frame(loaded: &LoadedConfig, dir: &Path) -> anyhow::Result<OwnedFrame>
     let k = &sample.observation_start.intrinsics;
     let decoded = camera_replay::DecodedFrame::decode(&sample, FrameLayout::new(k.width, k.height), loaded.config.camera.replay.fallback_depth_m)
         .map_err(anyhow::Error::msg)?;
-    let position = |t: &cell_contract::Transform| Point3::from(transform_to_isometry(&t.column_major).translation.vector);
     let depth_note = match decoded.depth_source {
         DepthSource::Measured => "measured (depth_map.tiff)".to_owned(),
         DepthSource::SyntheticPlaneThroughGrasp => "synthetic: no depth_map.tiff, a fronto-parallel plane through the annotated grasp point (as the replay camera)".to_owned(),
@@ -124,11 +108,12 @@ fn sample_frame(loaded: &LoadedConfig, dir: &Path) -> anyhow::Result<OwnedFrame>
         name: decoded.image_source.path_in(&sample).display().to_string(),
         width: k.width as usize,
         height: k.height as usize,
-        intrinsics: decoded.intrinsics,
-        world_from_camera: transform_to_isometry(&decoded.world_from_camera.column_major),
-        left_base: position(&decoded.world_from_arm_base[ArmId::Left.index()]),
-        right_base: position(&decoded.world_from_arm_base[ArmId::Right.index()]),
-        left_tcp: position(&decoded.world_from_tcp[ArmId::Left.index()]),
+        geometry: FrameGeometry {
+            intrinsics: decoded.intrinsics,
+            world_from_camera: decoded.world_from_camera,
+            world_from_arm_base: decoded.world_from_arm_base,
+            world_from_tcp: decoded.world_from_tcp,
+        },
         depth_measured: decoded.depth_source == DepthSource::Measured,
         depth_note,
         rgb: decoded.rgb,
@@ -149,8 +134,8 @@ fn image_frame(loaded: &LoadedConfig, path: &Path) -> anyhow::Result<OwnedFrame>
         c.camera.height,
         loaded.source
     );
-    let left_base = c.arms.left.base.to_isometry();
-    let left_tcp = left_base * fr3_model::kinematics::tcp_pose(&c.holding.q_default);
+    let (left_base, right_base) = (c.arms.left.base.to_isometry(), c.arms.right.base.to_isometry());
+    let tcp = |base: &Isometry3<f64>, q| isometry_to_transform(&(base * fr3_model::kinematics::tcp_pose(q)));
     let plane = c.camera.replay.fallback_depth_m;
     let k = &c.camera.intrinsics;
     Ok(OwnedFrame {
@@ -159,11 +144,12 @@ fn image_frame(loaded: &LoadedConfig, path: &Path) -> anyhow::Result<OwnedFrame>
         height: image.height as usize,
         depth: vec![plane as f32; image.width as usize * image.height as usize],
         rgb: image.data,
-        intrinsics: CameraIntrinsics { fx: k.fx, fy: k.fy, cx: k.cx, cy: k.cy },
-        world_from_camera: c.camera.pose_in_world.to_isometry(),
-        left_base: Point3::from(left_base.translation.vector),
-        right_base: Point3::from(c.arms.right.base.to_isometry().translation.vector),
-        left_tcp: Point3::from(left_tcp.translation.vector),
+        geometry: FrameGeometry {
+            intrinsics: CameraIntrinsics { fx: k.fx, fy: k.fy, cx: k.cx, cy: k.cy },
+            world_from_camera: isometry_to_transform(&c.camera.pose_in_world.to_isometry()),
+            world_from_arm_base: [isometry_to_transform(&left_base), isometry_to_transform(&right_base)],
+            world_from_tcp: [tcp(&left_base, &c.holding.q_default), tcp(&right_base, &c.arms.right.q_start)],
+        },
         depth_note: format!("synthetic: a fronto-parallel plane at camera.replay.fallback_depth_m = {plane} m (no --depth)"),
         depth_measured: false,
     })

@@ -23,7 +23,7 @@ pub struct FrameStep {
 
 impl FrameStep {
     pub fn new(detector: GraspDetector, candidates: CandidatesPublisher, fields: FieldsPublisher, frame_size: (u32, u32)) -> anyhow::Result<Self> {
-        let with_heat = detector.pipeline().locnet_input_size() == (detector.pipeline().dense_card().output.width(), detector.pipeline().dense_card().output.height());
+        let with_heat = heat_rides_along(&detector);
         let names = detector.pipeline().dense_card().variant.channels();
         let (channels, channel_count) = field_channel_ids(names, with_heat).ok_or_else(|| anyhow::anyhow!("dense channels {names:?} have no inference/fields ids"))?;
         Ok(FrameStep { detector, candidates, fields, frame_size, tracker: SequenceTracker::default(), lists: 0, channels, channel_count, with_heat })
@@ -32,9 +32,7 @@ impl FrameStep {
     /// f32 values of one fields message.
     pub fn fields_len(detector: &GraspDetector) -> usize {
         let card = &detector.pipeline().dense_card().output;
-        let (w, h) = (card.width(), card.height());
-        let heat = detector.pipeline().locnet_input_size() == (w, h);
-        (card.shape[1] + heat as usize) * w * h
+        (card.shape[1] + heat_rides_along(detector) as usize) * card.width() * card.height()
     }
 
     /// Takes the newest pending frame, if any, and runs it.
@@ -118,4 +116,11 @@ impl FrameStep {
         tracing::warn!("{message}");
         progress.warn(message);
     }
+}
+
+/// LocNet's heat map goes out with the dense fields when it has their size (a plane
+/// of the same message); a LocNet run at another size keeps it to itself.
+fn heat_rides_along(detector: &GraspDetector) -> bool {
+    let card = &detector.pipeline().dense_card().output;
+    detector.pipeline().locnet_input_size() == (card.width(), card.height())
 }

@@ -2,9 +2,19 @@
 //! `camera/frame` or was loaded from a sample directory by `cell detect`.
 
 use cell_contract::transform_conversion::transform_to_isometry;
-use cell_contract::{ArmId, CameraIntrinsics, DepthSource, FrameView};
+use cell_contract::{ArmId, CameraIntrinsics, DepthSource, FrameView, Transform};
 use grasp_inference::CropRect;
 use nalgebra::{Isometry3, Point3};
+
+/// Where a frame was taken from, as the frame header carries it: the camera's
+/// intrinsics and pose, the arm bases and TCPs (indexed by `ArmId`), world frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameGeometry {
+    pub intrinsics: CameraIntrinsics,
+    pub world_from_camera: Transform,
+    pub world_from_arm_base: [Transform; 2],
+    pub world_from_tcp: [Transform; 2],
+}
 
 /// One RGB-D frame and the geometry it was taken with (world frame).
 #[derive(Clone, Copy, Debug)]
@@ -30,18 +40,31 @@ impl<'a> CameraFrame<'a> {
     /// A frame received on `camera/frame` (already validated by [`FrameView::new`]).
     pub fn from_view(view: &FrameView<'a>) -> Self {
         let h = view.header;
-        let position = |t: &cell_contract::Transform| Point3::from(transform_to_isometry(&t.column_major).translation.vector);
-        CameraFrame {
-            rgb: view.rgb,
-            depth: view.depth,
-            width: h.width as usize,
-            height: h.height as usize,
+        let geometry = FrameGeometry {
             intrinsics: h.intrinsics,
-            world_from_camera: transform_to_isometry(&h.world_from_camera.column_major),
-            left_base: position(&h.world_from_arm_base[ArmId::Left.index()]),
-            right_base: position(&h.world_from_arm_base[ArmId::Right.index()]),
-            left_tcp: position(&h.world_from_tcp[ArmId::Left.index()]),
-            depth_measured: DepthSource::from_raw(h.depth_source) == Some(DepthSource::Measured),
+            world_from_camera: h.world_from_camera,
+            world_from_arm_base: h.world_from_arm_base,
+            world_from_tcp: h.world_from_tcp,
+        };
+        let measured = DepthSource::from_raw(h.depth_source) == Some(DepthSource::Measured);
+        CameraFrame::from_parts(view.rgb, view.depth, h.width as usize, h.height as usize, &geometry, measured)
+    }
+
+    /// A frame from its images and the geometry in the contract's form (a frame
+    /// header's, or a replayed sample's).
+    pub fn from_parts(rgb: &'a [u8], depth: &'a [f32], width: usize, height: usize, g: &FrameGeometry, depth_measured: bool) -> Self {
+        let position = |t: &Transform| Point3::from(transform_to_isometry(&t.column_major).translation.vector);
+        CameraFrame {
+            rgb,
+            depth,
+            width,
+            height,
+            intrinsics: g.intrinsics,
+            world_from_camera: transform_to_isometry(&g.world_from_camera.column_major),
+            left_base: position(&g.world_from_arm_base[ArmId::Left.index()]),
+            right_base: position(&g.world_from_arm_base[ArmId::Right.index()]),
+            left_tcp: position(&g.world_from_tcp[ArmId::Left.index()]),
+            depth_measured,
         }
     }
 

@@ -25,7 +25,7 @@ mod depth_lookup;
 mod detector;
 pub mod grasp_pose;
 
-pub use camera_frame::CameraFrame;
+pub use camera_frame::{CameraFrame, FrameGeometry};
 pub use candidate_message::{candidates_message, field_channel, field_channel_ids};
 pub use depth_encoding::encode_depth;
 pub use depth_lookup::{DepthWindow, NoDepth, MAX_DEPTH_WINDOW_PX};
