@@ -1,7 +1,8 @@
 //! `cell coverage` on a synthetic observation with known areas: a flat cloth facing
 //! the camera at 1.5 m with a hole showing the background 2 m behind, both
 //! definitions of SPEC §1, coverage against a reference written by the command
-//! itself; bad input (mask size, missing reference) named.
+//! itself, kept as a trial's coverage.json; bad input (mask size, missing
+//! reference) named.
 
 use std::path::Path;
 
@@ -70,6 +71,16 @@ fn areas_and_coverage_of_a_synthetic_cloth() {
     let d = coverage(&[result.to_str().unwrap(), "--mask", mask.to_str().unwrap(), "--mask-right", mask.to_str().unwrap(), "--distance-m", "1.5", "--reference-area-m2", "0.5"]);
     assert!((d["paper_area_m2"].as_f64().unwrap() - 120_000.0 * pixel).abs() < 1e-9);
     assert!((d["paper"]["coverage"].as_f64().unwrap() - 120_000.0 * pixel / 0.5).abs() < 1e-9);
+
+    // --trial keeps the result as the trial's coverage.json, the one `cell eval summary` reads.
+    let trial = tmp.path().join("run/trial_001");
+    std::fs::create_dir_all(&trial).unwrap();
+    let t = coverage(&[result.to_str().unwrap(), "--mask", mask.to_str().unwrap(), "--reference", reference_json.to_str().unwrap(), "--trial", trial.to_str().unwrap()]);
+    let kept: Value = serde_json::from_str(&std::fs::read_to_string(trial.join("coverage.json")).unwrap()).unwrap();
+    assert_eq!(kept, t);
+    let out = run_cell(&["coverage", result.to_str().unwrap(), "--mask", mask.to_str().unwrap(), "--trial", trial.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && e.contains("needs the item's --reference"), "{e}");
 }
 
 #[test]

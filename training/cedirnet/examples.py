@@ -12,7 +12,7 @@ import torch
 from PIL import Image
 
 from .augment import BACKGROUND_DEPTH_M, AugmentSettings, colour_jitter, flip_and_rotate, replace_background, scaled_window
-from .fields import box_mask, centre_fields, centre_ignore_mask
+from .fields import box_mask, centre_fields, centre_ignore_mask, direction_weights
 from .geometry import Pose, euler_xyz_from_rotation, rotation_from_euler_xyz
 from .icra_dataset import GraspLabel, IcraSample, depth_encoding
 from .vicos_dataset import TowelImage
@@ -144,6 +144,7 @@ def training_example(
         "orientation": torch.from_numpy(orientation),
         "box": torch.from_numpy(boxes[None]),
         "direction_valid": torch.from_numpy((boxes & ~ignore)[None]),
+        "direction_weight": torch.from_numpy(direction_weights(f, boxes, ignore)[None]),
         # Padded to MAX_POINTS so examples batch; `count` says how many are real.
         "points": torch.from_numpy(np.pad(points, ((0, MAX_POINTS - len(points)), (0, 0)), constant_values=-1).astype(np.float32)),
         "angles": torch.from_numpy(np.pad(angles, ((0, MAX_POINTS - len(angles)), (0, 0)), constant_values=np.nan).astype(np.float32)),

@@ -3,7 +3,10 @@
 For every pixel (x column, y row) and its nearest grasp point (cx, cy):
 dx = cx - x, dy = cy - y, r = |(dx, dy)|; C_sin = dx / r, C_cos = dy / r ((0, 1) at
 r = 0); R = log10(1 + r). Centre-ignore: |dx| < 3 and |dy| < 3 px get no direction
-loss. Regression losses count only inside 30 x 30 px boxes around the points.
+loss. Regression losses count only inside 30 x 30 px boxes around the points; the
+centre direction, which LocNet reads everywhere, is also held to the nearest-point
+field outside them, with the boxes and the background weighted equally as in the
+authors' CeDiRNet loss (`direction_weights`).
 """
 
 from __future__ import annotations
@@ -67,3 +70,22 @@ def box_mask(points: np.ndarray, height: int, width: int, size_px: int = BOX_PX)
         y0, y1 = int(np.floor(y - half)), int(np.ceil(y + half))
         mask[max(y0, 0) : max(min(y1, height), 0), max(x0, 0) : max(min(x1, width), 0)] = True
     return mask
+
+
+def direction_weights(fields: CentreFields, boxes: np.ndarray, ignore: np.ndarray) -> np.ndarray:
+    """Per-pixel weights of the centre-direction loss, summing to 1: half on the box
+    pixels (without the centre-ignore ones), shared equally by the grasp points, half
+    on the background outside the boxes. Without this the field away from the boxes
+    is unconstrained and LocNet finds peaks there (the authors' CeDiRNet weights
+    foreground instances and background the same way)."""
+    weights = np.zeros(boxes.shape, np.float32)
+    foreground = boxes & ~ignore
+    background = ~boxes
+    instances = np.unique(fields.nearest[foreground]) if foreground.any() else np.array([], np.int32)
+    fg_share = 0.5 if background.any() and len(instances) else (1.0 if len(instances) else 0.0)
+    for k in instances:
+        pixels = foreground & (fields.nearest == k)
+        weights[pixels] = fg_share / (len(instances) * pixels.sum())
+    if background.any():
+        weights[background] = (1.0 - fg_share) / background.sum()
+    return weights

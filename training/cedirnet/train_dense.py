@@ -27,7 +27,7 @@ from tqdm import tqdm
 from .augment import AugmentSettings, background_images
 from .examples import Example, from_icra, from_towel, training_example
 from .icra_dataset import load_samples
-from .losses import CeDiRNetLoss
+from .losses import DIRECTION_WEIGHTINGS, CeDiRNetLoss
 from .model import BACKBONES, CeDiRNet
 from .vicos_dataset import load_towel_images
 
@@ -78,6 +78,8 @@ def build_parser(command: str) -> argparse.ArgumentParser:
     p.add_argument("--batch", type=int, default=4)
     p.add_argument("--lr", type=float, default=1e-4)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--direction-loss", choices=DIRECTION_WEIGHTINGS, default="balanced",
+                   help="centre-direction weighting: balanced = boxes and background half each (authors' CeDiRNet), boxes = only in the boxes")
     p.add_argument("--workers", type=int, default=0)
     p.add_argument("--checkpoint-every", type=int, default=100)
     p.add_argument("--backgrounds", type=Path, help="image folder for background randomisation")
@@ -120,10 +122,11 @@ def train(command: str, argv: list[str]) -> Path:
     loader_generator = torch.Generator().manual_seed(args.seed)
     config = {"command": command, "variant": variant, "backbone": args.backbone, "depth": args.depth, "size": list(args.size), "data": str(args.data),
               "format": args.format, "examples": len(examples), "iterations": args.iterations, "batch": args.batch, "lr": args.lr, "seed": args.seed,
+              "direction_loss": args.direction_loss,
               "argv": [command] + argv}
 
     model = CeDiRNet(args.backbone, variant, args.depth).to(args.device)
-    loss_fn = CeDiRNetLoss(variant).to(args.device)
+    loss_fn = CeDiRNetLoss(variant, args.direction_loss).to(args.device)
     if args.init is not None:
         init = torch.load(args.init, map_location=args.device, weights_only=False)["model"]
         own = model.state_dict()

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import torch
 
-from cedirnet.fields import box_mask, centre_fields, centre_ignore_mask
+from cedirnet.fields import box_mask, centre_fields, centre_ignore_mask, direction_weights
 from cedirnet.losses import CeDiRNetLoss
 
 
@@ -28,9 +28,52 @@ def test_centre_ignore_and_boxes():
     assert boxes.sum() == 30 * 30 and boxes[5, 5] and not boxes[4, 20] and boxes[34, 34] and not boxes[35, 35]
 
 
+def test_direction_weights_split_evenly_between_points_and_background():
+    points = np.array([[20.0, 20.0], [70.0, 40.0]])
+    f = centre_fields(points, 64, 96)
+    boxes = box_mask(points, 64, 96)
+    ignore = centre_ignore_mask(f)
+    w = direction_weights(f, boxes, ignore)
+    assert math.isclose(float(w.sum()), 1.0, rel_tol=1e-5)
+    assert (w[ignore] == 0).all()
+    assert math.isclose(float(w[~boxes].sum()), 0.5, rel_tol=1e-5)
+    for k in (0, 1):
+        assert math.isclose(float(w[boxes & (f.nearest == k)].sum()), 0.25, rel_tol=1e-5)
+    # No grasp point: all weight on the (background) pixels.
+    empty = centre_fields(np.zeros((0, 2)), 16, 16)
+    w = direction_weights(empty, box_mask(np.zeros((0, 2)), 16, 16), centre_ignore_mask(empty))
+    assert math.isclose(float(w.sum()), 1.0, rel_tol=1e-5) and (w > 0).all()
+
+
+def test_balanced_direction_loss_sees_a_wrong_field_away_from_the_boxes():
+    b = batch(h=64, w=64)
+    output = torch.zeros(2, 10, 64, 64)
+    output[:, 0:2] = b["c"]
+    outside = ~b["box"]
+    wrong = output.clone()
+    wrong[:, 0:2] = torch.where(outside, -b["c"], b["c"])
+    for direction, sees_it in (("balanced", True), ("boxes", False)):
+        loss_fn = CeDiRNetLoss("6dof", direction)
+        _, right_parts = loss_fn(output, b)
+        _, wrong_parts = loss_fn(wrong, b)
+        assert right_parts["direction"] < 1e-6
+        assert (wrong_parts["direction"] > 0.5) == sees_it, (direction, wrong_parts["direction"])
+
+
+def test_an_unknown_direction_weighting_is_an_error():
+    try:
+        CeDiRNetLoss("6dof", "everywhere")
+    except ValueError as e:
+        assert "'everywhere'" in str(e) and "balanced" in str(e)
+    else:
+        raise AssertionError("accepted an unknown weighting")
+
+
 def batch(n=2, h=32, w=32, with_seg=True):
     f = centre_fields(np.array([[16.0, 16.0]]), h, w)
     box = torch.from_numpy(box_mask(np.array([[16.0, 16.0]]), h, w))[None, None].repeat(n, 1, 1, 1)
+    ignore = centre_ignore_mask(f)
+    weight = torch.from_numpy(direction_weights(f, box[0, 0].numpy(), ignore))[None, None].repeat(n, 1, 1, 1)
     return {
         "c": torch.from_numpy(np.stack([f.c_sin, f.c_cos]))[None].repeat(n, 1, 1, 1),
         "r": torch.from_numpy(f.r)[None, None].repeat(n, 1, 1, 1),
@@ -38,7 +81,8 @@ def batch(n=2, h=32, w=32, with_seg=True):
         "has_seg": torch.tensor([with_seg] * n),
         "orientation": torch.ones(n, 6, h, w) * 0.5,
         "box": box,
-        "direction_valid": box & ~torch.from_numpy(centre_ignore_mask(f))[None, None],
+        "direction_valid": box & ~torch.from_numpy(ignore)[None, None],
+        "direction_weight": weight,
     }
 
 

@@ -1,8 +1,10 @@
 //! `cell coverage <observation_result_dir> --mask MASK.png [--mask-right MASK.png]
-//! [--distance-m D] [--reference REF.json | --reference-area-m2 A] [--json]`: the
-//! cloth's area in a result observation both ways of SPEC §1 (`unfolding_metrics`)
-//! and, against the item's reference, its coverage. The reference is this
-//! command's `--json` output for the item stretched by hand, or an area.
+//! [--distance-m D] [--reference REF.json | --reference-area-m2 A] [--trial DIR]
+//! [--json]`: the cloth's area in a result observation both ways of SPEC §1
+//! (`unfolding_metrics`) and, against the item's reference, its coverage. The
+//! reference is this command's `--json` output for the item stretched by hand, or
+//! an area. With `--trial RUN/trial_NNN` the result is also that trial's
+//! coverage.json, which `cell eval summary` reads.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -18,6 +20,7 @@ pub struct CoverageRequest {
     pub distance_m: Option<f64>,
     pub reference: Option<PathBuf>,
     pub reference_area_m2: Option<f64>,
+    pub trial: Option<PathBuf>,
     pub json: bool,
 }
 
@@ -91,6 +94,12 @@ pub fn run(request: &CoverageRequest) -> anyhow::Result<ExitCode> {
             "coverage": reference.and_then(|(_, r)| r).and_then(|r| coverage(paper, r)),
         },
     });
+    if let Some(trial) = &request.trial {
+        anyhow::ensure!(trial.is_dir(), "--trial {}: not a directory (expected a `cell demo` run's trial_NNN directory)", trial.display());
+        anyhow::ensure!(reference.is_some(), "--trial {}: a trial's coverage needs the item's --reference or --reference-area-m2", trial.display());
+        let path = trial.join("coverage.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&report)? + "\n").with_context(|| format!("writing {}", path.display()))?;
+    }
     if request.json {
         println!("{report}");
     } else {

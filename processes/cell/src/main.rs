@@ -6,6 +6,8 @@ mod coverage;
 mod dataset;
 mod demo;
 mod eval_elo;
+mod eval_plots;
+mod eval_summary;
 mod detect;
 mod detection_overlay;
 mod ik;
@@ -157,6 +159,10 @@ enum Command {
         /// The reference area instead, square metres (both definitions).
         #[arg(long)]
         reference_area_m2: Option<f64>,
+        /// Also write the result as this trial's coverage.json (a `cell demo` run's
+        /// trial_NNN directory), where `cell eval summary` reads it.
+        #[arg(long)]
+        trial: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -222,6 +228,25 @@ enum EvalCommand {
         /// The models the file may name, comma-separated (default: any).
         #[arg(long, value_delimiter = ',')]
         models: Option<Vec<String>>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Grasp success and coverage of `cell demo` runs per policy and item, with 95 %
+    /// intervals, Welch's t-test between two policies, and PNG plots.
+    Summary {
+        /// Run directories, each optionally labelled `LABEL=DIR` (default label: the
+        /// run's policy).
+        #[arg(required = true)]
+        runs: Vec<String>,
+        /// Which coverage of each trial's coverage.json to use.
+        #[arg(long, value_enum, default_value = "competition")]
+        measure: eval_summary::Measure,
+        /// Two policies to compare with Welch's t-test.
+        #[arg(long, num_args = 2, value_names = ["A", "B"])]
+        compare: Option<Vec<String>>,
+        /// Write coverage_by_item.png and coverage_by_policy.png here.
+        #[arg(long)]
+        plots: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -307,10 +332,13 @@ fn main() -> ExitCode {
             .load()
             .map_err(anyhow::Error::msg)
             .and_then(|(loaded, _)| detect::run(&loaded, &detect::DetectRequest { input, depth, model, json, overlay })),
-        Command::Coverage { observation, mask, mask_right, distance_m, reference, reference_area_m2, json } => {
-            coverage::run(&coverage::CoverageRequest { observation, mask, mask_right, distance_m, reference, reference_area_m2, json })
+        Command::Coverage { observation, mask, mask_right, distance_m, reference, reference_area_m2, trial, json } => {
+            coverage::run(&coverage::CoverageRequest { observation, mask, mask_right, distance_m, reference, reference_area_m2, trial, json })
         }
         Command::Eval { command: EvalCommand::Elo { judgements, models, json } } => eval_elo::run(&judgements, models.as_deref(), json),
+        Command::Eval { command: EvalCommand::Summary { runs, measure, compare, plots, json } } => {
+            eval_summary::run(&eval_summary::SummaryRequest { runs, measure, compare, plots, json })
+        }
         Command::Runs { command: RunsCommand::List { runs_dir, json } } => runs::list(&runs_dir, json),
         Command::Runs { command: RunsCommand::Show { run_dir, json } } => runs::show(&run_dir, json),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
