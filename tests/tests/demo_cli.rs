@@ -1,8 +1,9 @@
 //! `cell demo`, the README's main command, on the embedded default (replay camera on
 //! the shared samples, the shipped models, simulated arms): two trials run to an
-//! outcome each, with their steps, a summary and the run directory; and a planner
+//! outcome each, with their steps, a summary, the run directory (its policy and
+//! item read back by `cell eval summary`); and a planner or inference process
 //! killed with SIGKILL mid-trial ends that trial with the reason (or the restarted
-//! planner resumes it) while the record keeps everything written before.
+//! process lets it go on) while the record keeps everything written before.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -52,6 +53,8 @@ fn demo_runs_two_trials_and_writes_the_run_directory() {
     assert!(out.status.success(), "{stdout}");
     assert!(stdout.contains(" trial | outcome"), "summary table: {stdout}");
     let report: Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!((report["policy"].as_str(), report["item"].as_str()), (Some("cedirnet_6dof"), Some("simulated_cloth")), "{report}");
+    assert!(report["model"].as_str().unwrap().ends_with("cedirnet_atto_synthetic.onnx"));
     let trials = report["trials"].as_array().unwrap();
     assert_eq!(trials.len(), 2);
     trials.iter().for_each(check_trial);
@@ -82,10 +85,30 @@ fn demo_runs_two_trials_and_writes_the_run_directory() {
     let empty = tempfile::tempdir().unwrap();
     let out = cell_system_tests::run_cell(&["runs", "show", empty.path().to_str().unwrap()]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("no trials.jsonl"));
+    // The summary groups the run by its policy and item; the replay shows no
+    // coverage, so only the grasp success is counted.
+    let summary = cell_system_tests::run_cell(&["eval", "summary", run_dir.to_str().unwrap(), "--json"]);
+    assert!(summary.status.success(), "{}", String::from_utf8_lossy(&summary.stderr));
+    let summary: Value = serde_json::from_str(String::from_utf8_lossy(&summary.stdout).lines().last().unwrap()).unwrap();
+    let group = &summary["policies"]["cedirnet_6dof"]["items"]["simulated_cloth"];
+    assert_eq!(group["trials"], 2);
+    let grasped = trials.iter().filter(|t| t["steps"].as_array().unwrap().iter().any(|s| s["step"] == "close_gripper" && s["ok"] == true)).count();
+    assert_eq!(group["grasp_success"]["successes"], grasped);
+    assert!(group["coverage"].is_null());
 }
 
 #[test]
 fn killing_the_planner_mid_trial_ends_or_resumes_it_and_keeps_the_record() {
+    kill_mid_grasp("planner");
+}
+
+#[test]
+fn killing_the_inference_process_mid_trial_ends_or_resumes_it_and_keeps_the_record() {
+    kill_mid_grasp("inference");
+}
+
+/// One trial; once its grasp step has begun, SIGKILL of `process`.
+fn kill_mid_grasp(process: &str) {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let runs = tempfile::tempdir().unwrap();
     let cell = unique_cell("demokill");
@@ -98,7 +121,7 @@ fn killing_the_planner_mid_trial_ends_or_resumes_it_and_keeps_the_record() {
     let mut lines = BufReader::new(demo.stdout.take().unwrap()).lines();
     let first = lines.next().unwrap().unwrap();
     let run_dir = PathBuf::from(first.rsplit("run directory ").next().unwrap());
-    // Once the grasp step has begun, kill -9 the planner.
+    // Once the grasp step has begun, kill -9 the process.
     let start = Instant::now();
     while !records(&run_dir).iter().any(|r| r["event"] == "step_start" && r["step"] == "grasp") {
         assert!(start.elapsed() < Duration::from_secs(90), "the grasp step never began");
@@ -107,8 +130,8 @@ fn killing_the_planner_mid_trial_ends_or_resumes_it_and_keeps_the_record() {
     let before = records(&run_dir);
     let status = Command::new(bin("cell")).args(["status", "--name", &cell, "--json"]).output().unwrap();
     let status: Value = serde_json::from_slice(&status.stdout).unwrap();
-    let planner = status["processes"].as_array().unwrap().iter().find(|p| p["name"] == "planner").unwrap()["pid"].as_u64().unwrap();
-    unsafe { libc::kill(planner as i32, libc::SIGKILL) };
+    let pid = status["processes"].as_array().unwrap().iter().find(|p| p["name"] == process).unwrap()["pid"].as_u64().unwrap();
+    unsafe { libc::kill(pid as i32, libc::SIGKILL) };
     let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
     assert!(demo.wait().unwrap().success(), "{rest:?}");
     let report: Value = serde_json::from_str(rest.last().unwrap()).unwrap();

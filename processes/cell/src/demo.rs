@@ -1,11 +1,13 @@
-//! `cell demo [--trials N] [--json]`: the unfolding task on the simulated cell. The
+//! `cell demo [--trials N] [--item NAME] [--grasp-policy P] [--json]`: the unfolding
+//! task on the simulated cell. The
 //! supervisor of `cell up` runs the shipped graph (replay camera on the shared real
 //! samples, the shipped grasp models, planner, two simulated FR3s) and the trial
 //! runner ([`crate::trial_runner`]) runs N trials, printing each step as it ends.
 //! The run directory `runs/<UTC time>/` gets the append-only record
 //! (`trials.jsonl`), each trial's chosen grasp (`trial_NNN/grasp_pose.json`) and
-//! the report (`report.json`); a summary table closes the output, and with `--json`
-//! the last line is the report as one JSON object.
+//! the report (`report.json`, with the grasp policy and the item, which `cell eval
+//! summary` groups by); a summary table closes the output, and with `--json` the
+//! last line is the report as one JSON object.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -25,15 +27,20 @@ const SIMULATION_NOTE: &str = "simulated cell: two simulated FR3 arms (rigid-bod
 the camera replays recorded ICRA 2024 samples (their frames do not show the simulated cloth, so no coverage is measured); \
 steps i-ii are not run: each trial starts with the cloth held by the left arm at holding.q_default, the simulated arms restarted between trials";
 
-pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path) -> anyhow::Result<ExitCode> {
+pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path, item: &str) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(trials >= 1, "--trials {trials}: expected at least 1");
+    anyhow::ensure!(!item.trim().is_empty(), "--item \"{item}\": expected the cloth item's name");
     let (loaded, cell) = args.load().map_err(anyhow::Error::msg)?;
+    let policy = loaded.config.inference.policy;
+    let model = policy.uses_model().then(|| loaded.resolve_path(&loaded.config.inference.dense_model).display().to_string());
     let started = std::time::SystemTime::now();
     let run_dir = runs_dir.join(utc_stamp(started));
     std::fs::create_dir_all(&run_dir).with_context(|| format!("creating the run directory {}", run_dir.display()))?;
     let mut log = RunLog::open(&run_dir.join("trials.jsonl")).with_context(|| format!("opening {}", run_dir.join("trials.jsonl").display()))?;
-    log.append(&json!({ "event": "run_start", "cell": cell, "config": loaded.source, "trials": trials, "note": SIMULATION_NOTE }))?;
-    println!("cell demo: {trials} trial(s) on the simulated cell; run directory {}", run_dir.display());
+    log.append(&json!({
+        "event": "run_start", "cell": cell, "config": loaded.source, "trials": trials, "policy": policy.name(), "model": model, "item": item, "note": SIMULATION_NOTE,
+    }))?;
+    println!("cell demo: {trials} trial(s) on the simulated cell, grasp policy {}; run directory {}", policy.name(), run_dir.display());
 
     let done = Arc::new(AtomicBool::new(false));
     let runner = TrialRunner::start(&loaded.config, &cell, trials, run_dir.clone(), log, done.clone())?;
@@ -46,6 +53,9 @@ pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path) -> 
         "run_dir": run_dir.display().to_string(),
         "trials": reports,
         "succeeded": succeeded,
+        "policy": policy.name(),
+        "model": model,
+        "item": item,
         "note": SIMULATION_NOTE,
     });
     let path = run_dir.join("report.json");

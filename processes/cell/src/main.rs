@@ -61,6 +61,9 @@ enum Command {
         /// Where run directories are created.
         #[arg(long, default_value = "runs")]
         runs_dir: PathBuf,
+        /// The cloth item of these trials, as `cell eval summary` groups them.
+        #[arg(long, default_value = "simulated_cloth")]
+        item: String,
     },
     /// Ask a running cell's supervisor to shut the cell down.
     Down {
@@ -321,7 +324,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Up { process, sim, quiet } => up::run(&process, sim, quiet),
-        Command::Demo { process, trials, json, runs_dir } => demo::run(&process, trials, json, &runs_dir),
+        Command::Demo { process, trials, json, runs_dir, item } => demo::run(&process, trials, json, &runs_dir, &item),
         Command::Down { name } => down::run(&name),
         Command::Status { name, json } => status::run(&name, json),
         Command::Arm { process, command } => run_arm(&process, command),

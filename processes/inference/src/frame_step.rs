@@ -5,12 +5,14 @@ use cell_contract::{FieldsHeader, FrameView, MessageHeader, SequenceTracker, MAX
 use cell_ipc::{receive_newest_frame, CandidatesPublisher, FieldsPublisher, FrameSubscriber};
 use grasp_detection::{candidates_message, field_channel_ids, CameraFrame, GraspDetector};
 
+use crate::grasp_source::GraspSource;
 use crate::progress::Progress;
 
 pub struct FrameStep {
-    pub detector: GraspDetector,
+    pub source: GraspSource,
     pub candidates: CandidatesPublisher,
-    pub fields: FieldsPublisher,
+    /// The model's dense fields (none for the point-cloud policy).
+    pub fields: Option<FieldsPublisher>,
     /// The camera size of the cell description; other frames are rejected.
     pub frame_size: (u32, u32),
     tracker: SequenceTracker,
@@ -22,17 +24,24 @@ pub struct FrameStep {
 }
 
 impl FrameStep {
-    pub fn new(detector: GraspDetector, candidates: CandidatesPublisher, fields: FieldsPublisher, frame_size: (u32, u32)) -> anyhow::Result<Self> {
-        let with_heat = heat_rides_along(&detector);
-        let names = detector.pipeline().dense_card().variant.channels();
-        let (channels, channel_count) = field_channel_ids(names, with_heat).ok_or_else(|| anyhow::anyhow!("dense channels {names:?} have no inference/fields ids"))?;
-        Ok(FrameStep { detector, candidates, fields, frame_size, tracker: SequenceTracker::default(), lists: 0, channels, channel_count, with_heat })
+    pub fn new(source: GraspSource, candidates: CandidatesPublisher, fields: Option<FieldsPublisher>, frame_size: (u32, u32)) -> anyhow::Result<Self> {
+        let (channels, channel_count, with_heat) = match &source {
+            GraspSource::Model(detector) => {
+                let with_heat = heat_rides_along(detector);
+                let names = detector.pipeline().dense_card().variant.channels();
+                let (channels, count) = field_channel_ids(names, with_heat).ok_or_else(|| anyhow::anyhow!("dense channels {names:?} have no inference/fields ids"))?;
+                (channels, count, with_heat)
+            }
+            GraspSource::PointCloud(_) => ([0; MAX_FIELD_CHANNELS], 0, false),
+        };
+        Ok(FrameStep { source, candidates, fields, frame_size, tracker: SequenceTracker::default(), lists: 0, channels, channel_count, with_heat })
     }
 
-    /// f32 values of one fields message.
-    pub fn fields_len(detector: &GraspDetector) -> usize {
+    /// f32 values of one fields message; `None` when the source has no fields.
+    pub fn fields_len(source: &GraspSource) -> Option<usize> {
+        let GraspSource::Model(detector) = source else { return None };
         let card = &detector.pipeline().dense_card().output;
-        (card.shape[1] + heat_rides_along(detector) as usize) * card.width() * card.height()
+        Some((card.shape[1] + heat_rides_along(detector) as usize) * card.width() * card.height())
     }
 
     /// Takes the newest pending frame, if any, and runs it.
@@ -68,7 +77,7 @@ impl FrameStep {
             return self.reject(progress, format!("{frame} is {w}x{h}: expected {ew}x{eh} (camera.width x camera.height)"));
         }
         progress.begin();
-        let result = self.detect_and_publish(&view);
+        let result = self.detect_and_publish(&view, progress);
         progress.end();
         if let Err(e) = result {
             self.reject(progress, format!("{frame}: {e:#}"));
@@ -77,12 +86,17 @@ impl FrameStep {
         }
     }
 
-    fn detect_and_publish(&mut self, view: &FrameView<'_>) -> anyhow::Result<()> {
+    fn detect_and_publish(&mut self, view: &FrameView<'_>, progress: &Progress) -> anyhow::Result<()> {
         let frame = CameraFrame::from_view(view);
-        let detection = self.detector.detect(&frame)?;
+        let found = self.source.detect(&frame)?;
         let header = &view.header.header;
-        let list = candidates_message(&detection, MessageHeader::now(self.lists), header.sequence, header.stamp_monotonic_ns);
-        let (crop, count, dropped, total_ms) = (detection.crop, detection.candidates.len(), detection.dropped.len(), detection.timings.total().as_secs_f64() * 1e3);
+        if let Some(reason) = &found.nothing_because {
+            let message = format!("frame {}: no grasp candidates: {reason}", header.sequence);
+            tracing::warn!("{message}");
+            progress.warn(message);
+        }
+        let list = candidates_message(found.candidates, MessageHeader::now(self.lists), header.sequence, header.stamp_monotonic_ns);
+        let (crop, count, dropped, total_ms) = (found.crop, found.candidates.len(), found.dropped, found.total_ms);
         self.publish_fields(header.sequence, [crop.x0 as u32, crop.y0 as u32, crop.x1 as u32, crop.y1 as u32])?;
         self.candidates.send_copy(list).map_err(|e| anyhow::anyhow!("publishing inference/candidates: {e:?}"))?;
         self.lists += 1;
@@ -91,11 +105,12 @@ impl FrameStep {
     }
 
     fn publish_fields(&mut self, frame_sequence: u64, crop: [u32; 4]) -> anyhow::Result<()> {
-        let pipeline = self.detector.pipeline();
+        let (GraspSource::Model(detector), Some(fields)) = (&self.source, &self.fields) else { return Ok(()) };
+        let pipeline = detector.pipeline();
         let (dense, heat) = (pipeline.fields(), pipeline.heat());
         let len = dense.len() + if self.with_heat { heat.len() } else { 0 };
         let card = &pipeline.dense_card().output;
-        let mut sample = self.fields.loan_slice_uninit(len).map_err(|e| anyhow::anyhow!("loaning an inference/fields sample: {e:?}"))?;
+        let mut sample = fields.loan_slice_uninit(len).map_err(|e| anyhow::anyhow!("loaning an inference/fields sample: {e:?}"))?;
         *sample.user_header_mut() = FieldsHeader {
             header: MessageHeader::now(self.lists),
             frame_sequence,

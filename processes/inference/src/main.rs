@@ -1,5 +1,6 @@
-//! The inference process: the grasp model on the newest camera frame. It loads the
-//! models of `[inference]` (checked against their cards), sleeps on the frame
+//! The inference process: the grasp policy on the newest camera frame. It loads the
+//! grasp source of `[inference]` (the models, checked against their cards, or the
+//! model-free point-cloud heuristic), sleeps on the frame
 //! event, takes the newest frame zero-copy, and publishes the dense fields on
 //! `inference/fields` and the ranked world-frame candidates on
 //! `inference/candidates` (`grasp_detection` does the work). Heartbeats come from
@@ -14,7 +15,7 @@ use cell_ipc::iceoryx2::prelude::*;
 use cell_ipc::CellNode;
 use cell_process::{systemd, ProcessArgs};
 use clap::Parser;
-use inference::{load_detector, FrameStep, Heartbeat, Progress};
+use inference::{FrameStep, GraspSource, Heartbeat, Progress};
 
 #[derive(Parser)]
 #[command(about = "Runs the grasp model on the cell's camera frames")]
@@ -35,13 +36,14 @@ fn run(args: Args) -> anyhow::Result<()> {
     let _heartbeat = Heartbeat::start(&cell, &cell_process::health_qos(config), config.supervisor.heartbeat_period(), frame_timeout, progress.clone())?;
 
     progress.begin();
-    let detector = load_detector(&loaded, None)?;
+    let source = GraspSource::load(&loaded)?;
     progress.end();
+    tracing::info!(policy = config.inference.policy.name(), "grasp source loaded");
     let node = CellNode::create(&cell, "inference")?;
     let subscriber = node.frame_subscriber(&cell_process::frame_qos(config))?;
     let listener = node.listener(&node.names().camera_frame())?;
-    let fields = node.fields_publisher(FrameStep::fields_len(&detector))?;
-    let mut step = FrameStep::new(detector, node.candidates_publisher()?, fields, (config.camera.width, config.camera.height))?;
+    let fields = FrameStep::fields_len(&source).map(|len| node.fields_publisher(len)).transpose()?;
+    let mut step = FrameStep::new(source, node.candidates_publisher()?, fields, (config.camera.width, config.camera.height))?;
 
     let waitset = WaitSetBuilder::new().create::<ipc::Service>().context("creating the waitset")?;
     let frame_event = waitset.attach_notification(&listener)?;

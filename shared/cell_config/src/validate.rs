@@ -799,6 +799,12 @@ fn inference(c: &mut Checker, cfg: &CellConfig) {
         c.push("inference.depth_range_m", format!("inference.depth_range_m = {}: expected [min, max] with 0.05 <= min < max <= 20 (metres)", fmt_floats(&i.depth_range_m)));
     }
     c.range_i("inference.frame_timeout_ms", i.frame_timeout_ms, 100, 600_000, "milliseconds");
+    let p = &i.point_cloud;
+    c.range_i("inference.point_cloud.pixel_stride", p.pixel_stride, 1, 16, "pixels");
+    c.range_f("inference.point_cloud.neighbourhood_m", p.neighbourhood_m, 0.005, 0.2, "metres");
+    c.range_f("inference.point_cloud.edge_variation", p.edge_variation, 0.001, 0.333, "surface variation");
+    c.range_f("inference.point_cloud.lowest_band_m", p.lowest_band_m, 0.005, 0.5, "metres");
+    c.range_f("inference.point_cloud.min_separation_m", p.min_separation_m, 0.0, 0.5, "metres");
 }
 
 fn trial(c: &mut Checker, cfg: &CellConfig) {

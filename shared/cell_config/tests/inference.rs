@@ -53,3 +53,31 @@ fn trial_timeouts_are_shipped_and_checked() {
         format!("{FILE}:{}: trial.stretch_timeout_ms = 50: expected 100..=600000 (milliseconds)", line_of(&text, "stretch_timeout_ms = 50"))
     );
 }
+
+#[test]
+fn grasp_policies_are_shipped_and_checked() {
+    let c = cell_config::load_embedded_default().unwrap().config;
+    assert_eq!(c.inference.policy, cell_config::GraspPolicy::Cedirnet6dof);
+    assert_eq!(c.inference.point_cloud, cell_config::PointCloudPolicyConfig::default());
+    for policy in cell_config::GraspPolicy::ALL {
+        let text = edited("policy = \"cedirnet_6dof\"", &format!("policy = \"{}\"", policy.name()));
+        let parsed = cell_config::parse_str(&text, FILE, std::path::Path::new(".")).unwrap_or_else(|e| panic!("{}: {e}", policy.name()));
+        assert_eq!(parsed.config.inference.policy, policy);
+        assert_eq!(policy.name().parse::<cell_config::GraspPolicy>(), Ok(policy));
+    }
+    let text = edited("policy = \"cedirnet_6dof\"", "policy = \"random\"");
+    let e = only_error(&text);
+    assert_eq!(e.key, "inference.policy");
+    assert!(e.to_string().contains(&format!(":{}:", line_of(&text, "policy = \"random\""))) && e.message.contains("point_cloud_heuristic"), "{e}");
+    assert!("random".parse::<cell_config::GraspPolicy>().unwrap_err().contains("expected one of cedirnet_6dof, cedirnet_3dof_baseline, point_cloud_heuristic"));
+    let text = edited("edge_variation = 0.05", "edge_variation = 0.5");
+    let e = only_error(&text);
+    assert_eq!(
+        e.to_string(),
+        format!("{FILE}:{}: inference.point_cloud.edge_variation = 0.5: expected 0.001..=0.333 (surface variation)", line_of(&text, "edge_variation = 0.5"))
+    );
+    let e = only_error(&edited("approach = \"horizontal_normal\"", "approach = \"sideways\""));
+    assert_eq!(e.key, "inference.point_cloud.approach");
+    let e = only_error(&edited("1..=16.\npixel_stride = 4", "1..=16.\npixel_stride = 0"));
+    assert_eq!(e.key, "inference.point_cloud.pixel_stride");
+}

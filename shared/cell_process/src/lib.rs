@@ -5,7 +5,7 @@ pub mod realtime;
 
 use std::path::PathBuf;
 
-use cell_config::LoadedConfig;
+use cell_config::{GraspPolicy, LoadedConfig};
 use cell_contract::qos::ServiceQos;
 use cell_ipc::{HealthCounters, HealthReporter};
 
@@ -18,16 +18,23 @@ pub struct ProcessArgs {
     /// Cell description (TOML); default: the embedded rt_config/cell.toml.
     #[arg(long, global = true)]
     pub config: Option<PathBuf>,
+    /// Grasp policy of this run (cedirnet_6dof, cedirnet_3dof_baseline,
+    /// point_cloud_heuristic); overrides `inference.policy` of the config.
+    #[arg(long, global = true, value_parser = str::parse::<GraspPolicy>)]
+    pub grasp_policy: Option<GraspPolicy>,
 }
 
 impl ProcessArgs {
     /// Loads and validates the config; the returned name is the effective cell name.
     pub fn load(&self) -> Result<(LoadedConfig, String), String> {
-        let loaded = match &self.config {
+        let mut loaded = match &self.config {
             Some(path) => cell_config::load_file(path),
             None => cell_config::load_embedded_default(),
         }
         .map_err(|e| format!("invalid cell config:\n{e}"))?;
+        if let Some(policy) = self.grasp_policy {
+            loaded.config.inference.policy = policy;
+        }
         let name = self.name.clone().unwrap_or_else(|| loaded.config.cell.name.clone());
         Ok((loaded, name))
     }
@@ -38,6 +45,10 @@ impl ProcessArgs {
         if let Some(config) = &self.config {
             args.push("--config".into());
             args.push(config.display().to_string());
+        }
+        if let Some(policy) = self.grasp_policy {
+            args.push("--grasp-policy".into());
+            args.push(policy.name().to_owned());
         }
         args
     }

@@ -4,13 +4,13 @@
 use cell_contract::transform_conversion::isometry_to_transform;
 use cell_contract::{FieldChannel, GraspCandidate, GraspCandidates, MessageHeader, MAX_FIELD_CHANNELS};
 
-use crate::detector::Detection;
+use crate::detector::WorldCandidate;
 
-/// The candidates of `detection` for the frame `frame_sequence` taken at
-/// `frame_stamp_monotonic_ns`, best first (at most the message's 64).
-pub fn candidates_message(detection: &Detection<'_>, header: MessageHeader, frame_sequence: u64, frame_stamp_monotonic_ns: u64) -> GraspCandidates {
+/// `candidates` (best first) of the frame `frame_sequence` taken at
+/// `frame_stamp_monotonic_ns`, at most the message's 64.
+pub fn candidates_message(candidates: &[WorldCandidate], header: MessageHeader, frame_sequence: u64, frame_stamp_monotonic_ns: u64) -> GraspCandidates {
     let mut list = GraspCandidates::new(header, frame_sequence, frame_stamp_monotonic_ns);
-    for c in detection.candidates {
+    for c in candidates {
         let entry = GraspCandidate::new(
             c.image.pixel,
             c.image.confidence as f64,

@@ -18,11 +18,14 @@ use crate::grasp_pose::{back_project, camera_from_grasp, level_approach};
 pub struct DetectorOptions {
     pub pipeline: PipelineOptions,
     pub depth_window: DepthWindow,
+    /// The paper's 3-DoF baseline on any model: only the in-image yaw is used
+    /// (roll = pitch = 0) and the approach is levelled, as for a 3-DoF model.
+    pub yaw_only: bool,
 }
 
 impl Default for DetectorOptions {
     fn default() -> Self {
-        DetectorOptions { pipeline: PipelineOptions::default(), depth_window: DepthWindow::new(5, [0.2, 5.0]) }
+        DetectorOptions { pipeline: PipelineOptions::default(), depth_window: DepthWindow::new(5, [0.2, 5.0]), yaw_only: false }
     }
 }
 
@@ -99,6 +102,7 @@ pub struct Detection<'a> {
 pub struct GraspDetector {
     pipeline: GraspPipeline,
     depth_window: DepthWindow,
+    yaw_only: bool,
     candidates: Vec<WorldCandidate>,
     dropped: Vec<DroppedGrasp>,
     /// The RGB-D model's depth channel at image size (empty for an RGB model).
@@ -117,6 +121,7 @@ impl GraspDetector {
             depth_channel,
             pipeline,
             depth_window: options.depth_window,
+            yaw_only: options.yaw_only,
             candidates: Vec::with_capacity(n),
             // The model's own drops (up to 2n) and the depth drops (up to n).
             dropped: Vec::with_capacity(3 * n),
@@ -172,9 +177,11 @@ impl GraspDetector {
                 }
             };
             let point = back_project(&frame.intrinsics, c.pixel, depth);
-            let mut in_camera = camera_from_grasp(point, c.euler);
+            let yaw_only = c.yaw_only || self.yaw_only;
+            let euler = if yaw_only { [0.0, 0.0, c.euler[2]] } else { c.euler };
+            let mut in_camera = camera_from_grasp(point, euler);
             let mut in_world = frame.world_from_camera * in_camera;
-            if c.yaw_only {
+            if yaw_only {
                 let Some(level) = level_approach(&in_world) else {
                     push_bounded(&mut self.dropped, DroppedGrasp { pixel: Some(c.pixel), confidence: c.confidence, reason: DropReason::NoLevelApproach });
                     continue;

@@ -4,7 +4,8 @@
 //! peak (median of a small window; no valid depth drops the peak with its reason),
 //! the pose in the camera frame from the predicted Euler angles, and the world pose
 //! through the camera extrinsics. For the RGB-D model it also computes the depth
-//! channel (SPEC §2's encoding). The inference process and `cell detect` both run
+//! channel (SPEC §2's encoding). [`PointCloudGrasp`] is the model-free policy (the
+//! lowest edge point of the hanging cloth's point cloud). The inference process and `cell detect` both run
 //! this crate, so what `cell detect` prints is what the cell publishes.
 //!
 //! ```no_run
@@ -24,9 +25,11 @@ mod depth_encoding;
 mod depth_lookup;
 mod detector;
 pub mod grasp_pose;
+mod point_cloud_grasp;
 
 pub use camera_frame::{CameraFrame, FrameGeometry};
 pub use candidate_message::{candidates_message, field_channel, field_channel_ids};
 pub use depth_encoding::encode_depth;
 pub use depth_lookup::{DepthWindow, NoDepth, MAX_DEPTH_WINDOW_PX};
+pub use point_cloud_grasp::{Approach, NoPointCloudGrasp, PointCloudDetection, PointCloudGrasp, PointCloudOptions};
 pub use detector::{Detection, DetectionTimings, DetectorOptions, DropReason, DroppedGrasp, GraspDetector, WorldCandidate};

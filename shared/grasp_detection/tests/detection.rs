@@ -21,11 +21,16 @@ fn case(name: &str) -> Value {
 }
 
 fn detector(case: &Value) -> GraspDetector {
+    detector_with(case, false)
+}
+
+fn detector_with(case: &Value, yaw_only: bool) -> GraspDetector {
     let (dense, locnet) = (case["dense"].as_str().unwrap(), case["locnet"].as_str().unwrap());
     let runtime = Runtime::load(None).unwrap_or_else(|e| panic!("{e}"));
     let options = DetectorOptions {
         pipeline: PipelineOptions { image_size: Some((240, 180)), ..Default::default() },
         depth_window: DepthWindow::new(5, [0.2, 5.0]),
+        yaw_only,
     };
     GraspDetector::load(&runtime, &fixture(dense), &fixture(locnet), &options).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -136,6 +141,30 @@ fn three_dof_grasps_approach_parallel_to_the_table() {
         let p = world_from_camera().inverse() * Point3::from(c.world_from_grasp.translation.vector);
         assert!((p.z - 1.0).abs() < 1e-9);
     }
+}
+
+#[test]
+fn the_3dof_baseline_keeps_only_the_yaw_of_a_6dof_model() {
+    let case = case("6dof_dynamic_locnet");
+    let (w, h, rgb) = image();
+    let depth = vec![1.0f32; w * h];
+    let full = detector(&case).detect_in(&frame(&rgb, &depth, w, h), crop(&case)).unwrap().candidates.to_vec();
+    let mut baseline = detector_with(&case, true);
+    let d = baseline.detect_in(&frame(&rgb, &depth, w, h), crop(&case)).unwrap();
+    assert_eq!(d.candidates.len(), full.len());
+    let mut differs = false;
+    for (b, f) in d.candidates.iter().zip(&full) {
+        // Same point, a levelled approach from the yaw alone.
+        assert_eq!(b.image.pixel, f.image.pixel);
+        assert!((b.world_from_grasp.translation.vector - f.world_from_grasp.translation.vector).norm() < 1e-12);
+        let r = b.world_from_grasp.rotation.to_rotation_matrix();
+        assert!(r.matrix().column(2).z.abs() < 1e-9, "approach {:?}", r.matrix().column(2));
+        let yaw_only = grasp_detection::grasp_pose::camera_from_grasp(Point3::origin(), [0.0, 0.0, f.image.euler[2]]);
+        let expected = grasp_detection::grasp_pose::level_approach(&(world_from_camera() * yaw_only)).unwrap();
+        assert!(b.world_from_grasp.rotation.angle_to(&expected.rotation) < 1e-9);
+        differs |= b.world_from_grasp.rotation.angle_to(&f.world_from_grasp.rotation) > 1e-3;
+    }
+    assert!(differs, "the baseline changed no orientation");
 }
 
 #[test]

@@ -19,7 +19,7 @@ mod world;
 
 pub use arms::{ArmBackend, ArmConfig, ArmsConfig, HoldingConfig};
 pub use camera::{CameraConfig, CameraSource, Intrinsics, ReplayConfig};
-pub use inference::InferenceConfig;
+pub use inference::{GraspPolicy, InferenceConfig, PointCloudApproach, PointCloudPolicyConfig};
 pub use pose::Pose;
 pub use process::ProcessConfig;
 pub use qos::{FrameQos, HealthQos, QosConfig};
