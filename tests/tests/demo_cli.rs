@@ -67,6 +67,21 @@ fn demo_runs_two_trials_and_writes_the_run_directory() {
     assert_eq!(ends.len(), 2);
     for (t, end) in trials.iter().zip(ends) {
         assert_eq!(end["report"]["outcome"], t["outcome"]);
+        // The record of a grasped trial: the candidate lists the planner chose from,
+        // the IK solution and motion, arm excerpts at each step's end, stretch forces.
+        let k = &t["trial"];
+        let of_trial: Vec<&Value> = log.iter().filter(|r| r["trial"] == *k || r["report"]["trial"] == *k).collect();
+        assert!(of_trial.iter().filter(|r| r["event"] == "step_end").all(|r| r["arms"]["left"]["q"].as_array().is_some_and(|q| q.len() == 7)), "{of_trial:?}");
+        if let Some(chosen) = of_trial.iter().find(|r| r["event"] == "grasp_chosen") {
+            let lists: Vec<&&Value> = of_trial.iter().filter(|r| r["event"] == "candidates").collect();
+            assert!(lists.iter().any(|l| l["frame_sequence"] == chosen["grasp"]["frame_sequence"]), "the chosen candidate's list is in the record");
+            let q = chosen["grasp"]["ik_solution_q"].as_array().unwrap();
+            assert!(q.len() == 7 && q.iter().all(|v| v.as_f64().unwrap().is_finite()));
+            assert!(chosen["grasp"]["trajectory"]["duration_s"].as_f64().unwrap() > 0.0);
+        }
+        if t["outcome"] == "succeeded" {
+            assert!(of_trial.iter().any(|r| r["event"] == "stretch_sample" && r["force_n"][1].as_f64().is_some()), "no stretch samples");
+        }
         let grasp = run_dir.join(format!("trial_{:03}/grasp_pose.json", t["trial"].as_u64().unwrap()));
         if t["details"]["grasp"].is_object() {
             let pose: Value = serde_json::from_str(&std::fs::read_to_string(grasp).unwrap()).unwrap();

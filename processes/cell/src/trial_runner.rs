@@ -2,7 +2,8 @@
 //! node, that runs the trials one after the other ([`trial_sequencer::Trial`]),
 //! carries out what each asks for (the planner's grasp attempt on
 //! `supervisor/trial`, the right gripper, the stretch and its keepalives), appends
-//! every record to the run log and prints each step as it ends.
+//! every record to the run log (with the candidate lists seen during the grasp
+//! step) and prints each step as it ends.
 //!
 //! Between two trials the simulated cell is reset: the runner restarts both torque
 //! loops (SIGTERM; the supervisor starts them again), so each trial begins with the
@@ -17,14 +18,20 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use cell_config::CellConfig;
 use cell_contract::{clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, GraspAttemptStatus, GripperCommand, MessageHeader, ProcessRunState, TrialCommand, TrialCommandKind};
-use cell_ipc::{receive_newest_frame, ArmCommandPublisher, ArmStateSubscriber, CellNode, FrameSubscriber, GraspStatusSubscriber, GripperCommandPublisher, StatusSubscriber, TrialCommandPublisher};
+use cell_ipc::{
+    receive_newest_frame, ArmCommandPublisher, ArmStateSubscriber, CandidatesSubscriber, CellNode, FrameSubscriber, GraspStatusSubscriber, GripperCommandPublisher, StatusSubscriber,
+    TrialCommandPublisher,
+};
+use cell_contract::transform_conversion::transform_to_isometry;
 use cell_ipc::iceoryx2::port::update_connections::UpdateConnections;
 use serde_json::{json, Value};
-use trial_sequencer::{Action, FrameSeen, Observations, RunLog, StepTimeouts, Trial};
+use trial_sequencer::{Action, FrameSeen, Observations, RunLog, Step, StepTimeouts, Trial, TrialState};
 
 const TICK: Duration = Duration::from_millis(10);
 const RESET_TIMEOUT: Duration = Duration::from_secs(30);
 const SIM_RESET_PROCESSES: [&str; 2] = ["torque_loop_left", "torque_loop_right"];
+/// Candidates of each list seen during the grasp step that the record keeps, best first.
+const RECORDED_CANDIDATES: usize = 8;
 
 pub struct TrialRunner {
     thread: Option<JoinHandle<anyhow::Result<Vec<Value>>>>,
@@ -39,6 +46,7 @@ struct Ports {
     gripper: GripperCommandPublisher,
     frames: FrameSubscriber,
     status: StatusSubscriber,
+    candidates: CandidatesSubscriber,
     _node: CellNode,
 }
 
@@ -53,6 +61,7 @@ impl Ports {
             gripper: node.gripper_command_publisher(ArmId::Right)?,
             frames: node.frame_subscriber(&cell_process::frame_qos(config))?,
             status: node.status_subscriber()?,
+            candidates: node.candidates_subscriber()?,
             _node: node,
         })
     }
@@ -124,6 +133,7 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
         let mut printed = 0;
         while !trial.is_done() && !stop.load(Ordering::Acquire) {
             observe(ports, &mut seen)?;
+            record_candidates(ports, &trial, &mut log)?;
             let now = clock::monotonic_ns();
             let o = Observations { now_ns: now, arms: [seen.arms[0].as_ref(), seen.arms[1].as_ref()], grasp: seen.grasp.as_ref(), frame: seen.frame.as_ref() };
             for action in trial.tick(&o) {
@@ -164,6 +174,47 @@ fn observe(ports: &Ports, seen: &mut Seen) -> anyhow::Result<()> {
             let h = view.header;
             seen.frame = Some(FrameSeen { sequence: h.header.sequence, stamp_monotonic_ns: h.header.stamp_monotonic_ns, source: h.source.as_str().to_owned() });
         }
+    }
+    Ok(())
+}
+
+/// The candidate lists published while the trial's grasp step runs, into the record
+/// (the planner chooses from these); lists at other times are passed over.
+fn record_candidates(ports: &Ports, trial: &Trial, log: &mut RunLog) -> anyhow::Result<()> {
+    let grasping = *trial.state() == TrialState::Running(Step::Grasp);
+    while let Some(sample) = ports.candidates.receive().context("receiving grasp candidates")? {
+        if !grasping {
+            continue;
+        }
+        let list = sample.payload();
+        if let Err(e) = list.validate() {
+            log.append(&json!({ "event": "candidates_rejected", "trial": trial.trial_id(), "reason": e.to_string() }))?;
+            continue;
+        }
+        let best: Vec<Value> = list
+            .as_slice()
+            .iter()
+            .take(RECORDED_CANDIDATES)
+            .enumerate()
+            .map(|(rank, c)| {
+                let pose = transform_to_isometry(&c.world_from_grasp.column_major);
+                let (roll, pitch, yaw) = pose.rotation.euler_angles();
+                json!({
+                    "rank": rank,
+                    "pixel": c.pixel,
+                    "confidence": c.confidence,
+                    "position_world": [pose.translation.x, pose.translation.y, pose.translation.z],
+                    "euler_xyz_world": [roll, pitch, yaw],
+                })
+            })
+            .collect();
+        log.append(&json!({
+            "event": "candidates",
+            "trial": trial.trial_id(),
+            "frame_sequence": list.frame_sequence,
+            "count": list.as_slice().len(),
+            "best": best,
+        }))?;
     }
     Ok(())
 }

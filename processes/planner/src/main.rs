@@ -195,6 +195,7 @@ fn run(args: Args) -> anyhow::Result<()> {
                     tracing::info!(request_id, pose = pose.name(), "holding-arm move requested from the supervisor");
                 }
                 TaskOutput::Report { warning: false, message } => tracing::info!("{message}"),
+                TaskOutput::Dropped { step, index, confidence, reason } => tracing::info!("{}", TaskOutput::dropped_line(step, index, confidence, &reason)),
                 TaskOutput::Report { warning: true, message } => {
                     tracing::warn!("{message}");
                     health.event(HealthEvent::Warning, &counters, &message)?;

@@ -100,6 +100,19 @@ pub struct GraspAttemptStatus {
     /// The grasp motion's trajectory id, 0 before.
     pub trajectory_id: u64,
     pub detail: FixedString<128>,
+    /// The chosen grasp's joint configuration (the IK solution Algorithm 1 kept),
+    /// zeros before.
+    pub q_grasp: [f64; 7],
+    /// The grasp motion's duration and number of trajectory points, 0 before.
+    pub trajectory_duration_s: f64,
+    pub trajectory_points: u32,
+    /// Candidates the selection judged (over every holding configuration tried)
+    /// and, of them, dropped.
+    pub candidates_judged: u32,
+    pub candidates_dropped: u32,
+    _reserved_drops: u32,
+    /// Why candidates were dropped, the first ones: `q_default #0: reason; ...`.
+    pub drop_reasons: FixedString<480>,
 }
 
 impl GraspAttemptStatus {
@@ -116,6 +129,13 @@ impl GraspAttemptStatus {
             world_from_grasp: Transform::IDENTITY,
             trajectory_id: 0,
             detail: FixedString::new(detail),
+            q_grasp: [0.0; 7],
+            trajectory_duration_s: 0.0,
+            trajectory_points: 0,
+            candidates_judged: 0,
+            candidates_dropped: 0,
+            _reserved_drops: 0,
+            drop_reasons: FixedString::empty(),
         }
     }
 
@@ -123,6 +143,8 @@ impl GraspAttemptStatus {
         const MSG: &str = "grasp attempt status";
         self.header.validate()?;
         check_finite(MSG, "confidence", &[self.confidence])?;
+        check_finite(MSG, "q_grasp", &self.q_grasp)?;
+        check_finite(MSG, "trajectory_duration_s", &[self.trajectory_duration_s])?;
         if !self.world_from_grasp.is_finite() {
             return Err(ContractError::NotFinite { message: MSG, field: "world_from_grasp" });
         }

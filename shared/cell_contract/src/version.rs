@@ -3,7 +3,7 @@
 /// stale binary fails to connect with a clear error instead of misreading memory.
 /// Every message also carries it in its header so a receiver can reject a sample
 /// written by a rogue or outdated publisher.
-pub const CONTRACT_VERSION: u32 = 6;
+pub const CONTRACT_VERSION: u32 = 7;
 
 /// Name of the iceoryx2 service attribute that holds [`CONTRACT_VERSION`].
 pub const CONTRACT_VERSION_ATTRIBUTE: &str = "cell.contract_version";

@@ -31,6 +31,16 @@ pub enum TaskOutput {
     HoldingMove { request_id: u64, pose: HoldingPose },
     /// A decision worth a log line (and an operator's attention when `warning`).
     Report { warning: bool, message: String },
+    /// A candidate of the list (its `index`) that Algorithm 1 did not take, at the
+    /// holding configuration `step`, and why.
+    Dropped { step: HoldingPose, index: usize, confidence: f64, reason: String },
+}
+
+impl TaskOutput {
+    /// The log line of a dropped candidate.
+    pub fn dropped_line(step: HoldingPose, index: usize, confidence: f64, reason: &str) -> String {
+        format!("{}: candidate {index} (confidence {confidence:.3}) dropped: {reason}", step.name())
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -138,7 +148,7 @@ impl GraspTask {
         let selection = select_grasp(world, &self.settings, list, &q_right);
         for v in &selection.verdicts {
             if let Err(reason) = &v.outcome {
-                out.push(TaskOutput::Report { warning: false, message: format!("{}: candidate {} (confidence {:.3}) dropped: {reason}", step.name(), v.index, v.confidence) });
+                out.push(TaskOutput::Dropped { step, index: v.index, confidence: v.confidence, reason: reason.to_string() });
             }
         }
         match self.sequence.after_selection(&selection) {

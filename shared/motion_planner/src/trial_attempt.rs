@@ -1,9 +1,10 @@
 //! One trial's grasp attempt as the planner runs it for the trial sequencer: the
 //! [`GraspTask`] of that trial, the candidate it chose (rank, frame, confidence,
-//! pose, holding configuration) and the status it reports on `planner/grasp_status`.
+//! pose, holding configuration, IK solution, the motion's duration), what the
+//! selections judged and dropped, and the status it reports on `planner/grasp_status`.
 
 use cell_config::{HoldingConfig, PlannerConfig};
-use cell_contract::{GraspAttemptState, GraspAttemptStatus, GraspCandidate, GraspCandidates, HoldingPose, MessageHeader};
+use cell_contract::{FixedString, GraspAttemptState, GraspAttemptStatus, GraspCandidate, GraspCandidates, HoldingPose, MessageHeader};
 use collision_world::CollisionWorld;
 
 use crate::grasp_task::{GraspTask, TaskOutput, TaskState};
@@ -16,17 +17,28 @@ pub struct ChosenGrasp {
     pub frame_sequence: u64,
     pub holding_pose: HoldingPose,
     pub trajectory_id: u64,
+    /// The motion's last point: the IK solution of the grasp.
+    pub q_grasp: [f64; 7],
+    pub trajectory_duration_s: f64,
+    pub trajectory_points: u32,
 }
+
+/// Room in the status for drop reasons (its `drop_reasons` field).
+const DROP_REASONS_BYTES: usize = 480;
 
 pub struct TrialAttempt {
     trial_id: u64,
     task: GraspTask,
     chosen: Option<ChosenGrasp>,
+    judged: u32,
+    dropped: u32,
+    /// `q_default #0: reason; ...`, as much as the status holds.
+    drop_reasons: String,
 }
 
 impl TrialAttempt {
     pub fn new(trial_id: u64, settings: PlannerConfig, holding: &HoldingConfig, first_trajectory_id: u64) -> Self {
-        TrialAttempt { trial_id, task: GraspTask::new(settings, holding, first_trajectory_id), chosen: None }
+        TrialAttempt { trial_id, task: GraspTask::new(settings, holding, first_trajectory_id), chosen: None, judged: 0, dropped: 0, drop_reasons: String::new() }
     }
 
     pub fn trial_id(&self) -> u64 {
@@ -51,10 +63,37 @@ impl TrialAttempt {
             TaskState::AwaitingCandidates { step, .. } => *step,
             _ => return Vec::new(),
         };
+        let before = self.task.state().clone();
         let out = self.task.on_candidates(world, list, now_ns);
+        if *self.task.state() != before {
+            // A selection ran (ignored lists leave the state as it was).
+            self.judged += list.as_slice().len() as u32;
+        }
+        for o in &out {
+            if let TaskOutput::Dropped { step, index, reason, .. } = o {
+                self.dropped += 1;
+                let entry = format!("{}{} #{index}: {reason}", if self.drop_reasons.is_empty() { "" } else { "; " }, step.name());
+                if self.drop_reasons.len() + entry.len() <= DROP_REASONS_BYTES {
+                    self.drop_reasons.push_str(&entry);
+                }
+            }
+        }
         if let TaskState::ExecutingGrasp { candidate, id } = *self.task.state() {
-            if let Some(c) = list.as_slice().get(candidate) {
-                self.chosen = Some(ChosenGrasp { candidate: *c, rank: candidate as u32, frame_sequence: list.frame_sequence, holding_pose: step, trajectory_id: id });
+            let motion = out.iter().find_map(|o| match o {
+                TaskOutput::Trajectory { points, .. } => points.last().map(|p| (p.q, p.time_from_start_s, points.len() as u32)),
+                _ => None,
+            });
+            if let (Some(c), Some((q_grasp, duration, count))) = (list.as_slice().get(candidate), motion) {
+                self.chosen = Some(ChosenGrasp {
+                    candidate: *c,
+                    rank: candidate as u32,
+                    frame_sequence: list.frame_sequence,
+                    holding_pose: step,
+                    trajectory_id: id,
+                    q_grasp,
+                    trajectory_duration_s: duration,
+                    trajectory_points: count,
+                });
             }
         }
         out
@@ -77,7 +116,13 @@ impl TrialAttempt {
             status.confidence = c.candidate.confidence;
             status.world_from_grasp = c.candidate.world_from_grasp;
             status.trajectory_id = c.trajectory_id;
+            status.q_grasp = c.q_grasp;
+            status.trajectory_duration_s = c.trajectory_duration_s;
+            status.trajectory_points = c.trajectory_points;
         }
+        status.candidates_judged = self.judged;
+        status.candidates_dropped = self.dropped;
+        status.drop_reasons = FixedString::new(&self.drop_reasons);
         status
     }
 }

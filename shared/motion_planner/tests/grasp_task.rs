@@ -94,7 +94,7 @@ fn infeasible_candidates_ask_the_supervisor_to_move_the_holding_arm_and_only_fre
     let mut task = ready_task(&cfg, 1);
     let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
     let out = task.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table]), 5 * S);
-    assert!(out.iter().any(|o| matches!(o, TaskOutput::Report { message, .. } if message.contains("candidate 0") && message.contains("table"))), "{out:?}");
+    assert!(out.iter().any(|o| matches!(o, TaskOutput::Dropped { step: HoldingPose::Default, index: 0, reason, .. } if reason.contains("table"))), "{out:?}");
     assert!(trajectories(&out).is_empty(), "the planner never moves the holding arm itself");
     assert_eq!(holding_requests(&out), vec![(1, HoldingPose::Near)]);
     assert_eq!(task.state(), &TaskState::MovingHoldingArm { step: HoldingPose::Near, request_id: 1, heard_ns: 5 * S });
@@ -211,4 +211,28 @@ fn a_grasp_the_torque_loop_never_starts_or_stops_early_ends_the_attempt() {
     stopping.mode = cell_contract::ArmMode::Stopping as u32;
     task.on_arm_states(&left, &stopping, 7 * S);
     assert!(matches!(task.state(), TaskState::Finished(Err(e)) if e.contains("stopped before the end of the grasp (now stopping)")), "{:?}", task.state());
+}
+
+#[test]
+fn a_trial_attempt_reports_the_chosen_ik_solution_the_motion_and_the_drops() {
+    let cfg = config();
+    let mut attempt = motion_planner::TrialAttempt::new(4, cfg.planner.clone(), &cfg.holding, 300);
+    attempt.task().on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), 0);
+    let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
+    let out = attempt.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table, standard_grasps()[0]]), 5 * S);
+    let last = out
+        .iter()
+        .find_map(|o| match o {
+            TaskOutput::Trajectory { points, .. } => points.last().copied(),
+            _ => None,
+        })
+        .expect("the second candidate is executed");
+    let status = attempt.status(MessageHeader::new(1, 0));
+    status.validate().unwrap();
+    assert_eq!((status.candidate_rank, status.trajectory_id), (1, 300));
+    assert_eq!(status.q_grasp, last.q);
+    assert!((status.trajectory_duration_s - last.time_from_start_s).abs() < 1e-12 && status.trajectory_duration_s > 0.0);
+    assert!(status.trajectory_points > 2);
+    assert_eq!((status.candidates_judged, status.candidates_dropped), (2, 1));
+    assert!(status.drop_reasons.as_str().starts_with("q_default #0: ") && status.drop_reasons.as_str().contains("table"), "{:?}", status.drop_reasons);
 }

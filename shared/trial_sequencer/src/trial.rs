@@ -27,6 +27,8 @@ const AT_POSE_RAD: f64 = 0.05;
 const STRETCH_KEEPALIVE_NS: u64 = 50_000_000;
 /// The torque loops must start the stretch within this.
 const STRETCH_START_NS: u64 = 1_000_000_000;
+/// Force and distance samples of the stretch in the record, this far apart.
+const STRETCH_SAMPLE_NS: u64 = 100_000_000;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Step {
@@ -136,6 +138,9 @@ pub struct Trial {
     stretch_start_distance: f64,
     stretch_ended_ns: u64,
     last_keepalive_ns: u64,
+    last_stretch_sample_ns: u64,
+    /// The newest fresh state of each arm, for the record's excerpts.
+    arms: [Option<ArmState>; 2],
     summary: serde_json::Map<String, Value>,
 }
 
@@ -155,6 +160,8 @@ impl Trial {
             stretch_start_distance: 0.0,
             stretch_ended_ns: 0,
             last_keepalive_ns: 0,
+            last_stretch_sample_ns: 0,
+            arms: [None; 2],
             summary: serde_json::Map::new(),
         }
     }
@@ -199,6 +206,11 @@ impl Trial {
         let TrialState::Running(step) = self.state.clone() else { return out };
         let fresh = |i: usize| o.arms[i].filter(|s| s.header.age_ns(o.now_ns) <= STATE_MAX_AGE_NS);
         let (left, right) = (fresh(0), fresh(1));
+        for (slot, s) in self.arms.iter_mut().zip([left, right]) {
+            if let Some(s) = s {
+                *slot = Some(*s);
+            }
+        }
         // A latched fault ends any step but the setup (which waits for it to clear).
         if step != Step::Setup {
             for (arm, s) in [(ArmId::Left, left), (ArmId::Right, right)] {
@@ -265,13 +277,20 @@ impl Trial {
                     "holding_pose": holding,
                     "trajectory_id": status.trajectory_id,
                     "pose_world": { "position": [pose.translation.x, pose.translation.y, pose.translation.z], "euler_xyz": [roll, pitch, yaw] },
+                    "ik_solution_q": status.q_grasp,
+                    "trajectory": { "duration_s": status.trajectory_duration_s, "points": status.trajectory_points },
+                    "selection": selection(status),
                 });
                 self.summary.insert("grasp".into(), grasp.clone());
                 out.push(Action::Record(json!({ "event": "grasp_chosen", "trial": self.trial_id, "grasp": grasp })));
                 let detail = format!("candidate {} (confidence {:.3}) at {holding}", status.candidate_rank, status.confidence);
                 self.next(Step::CloseGripper, detail, o.now_ns, out);
             }
-            Some(GraspAttemptState::Failed) => self.fail(Step::Grasp, format!("planner: {}", status.detail.as_str()), o.now_ns, out),
+            Some(GraspAttemptState::Failed) => {
+                self.summary.insert("selection".into(), selection(status));
+                out.push(Action::Record(json!({ "event": "grasp_failed", "trial": self.trial_id, "selection": selection(status) })));
+                self.fail(Step::Grasp, format!("planner: {}", status.detail.as_str()), o.now_ns, out)
+            }
             _ => {}
         }
     }
@@ -315,11 +334,21 @@ impl Trial {
             }
             return;
         }
+        let force = |s: &ArmState| (s.force_tcp_n[0].powi(2) + s.force_tcp_n[1].powi(2) + s.force_tcp_n[2].powi(2)).sqrt();
         if [left, right].iter().any(|s| s.mode == ArmMode::Stretching as u32) {
+            if o.now_ns.saturating_sub(self.last_stretch_sample_ns) >= STRETCH_SAMPLE_NS {
+                self.last_stretch_sample_ns = o.now_ns;
+                out.push(Action::Record(json!({
+                    "event": "stretch_sample",
+                    "trial": self.trial_id,
+                    "t_ms": ms(o.now_ns.saturating_sub(self.step_started_ns)),
+                    "distance_m": tcp_distance(&self.config, left, right),
+                    "force_n": [force(left), force(right)],
+                })));
+            }
             return;
         }
         let distance = tcp_distance(&self.config, left, right);
-        let force = |s: &ArmState| (s.force_tcp_n[0].powi(2) + s.force_tcp_n[1].powi(2) + s.force_tcp_n[2].powi(2)).sqrt();
         let stretch = json!({
             "start_distance_m": self.stretch_start_distance,
             "final_distance_m": distance,
@@ -354,7 +383,9 @@ impl Trial {
     fn finish_step(&mut self, ok: bool, detail: String, now_ns: u64, out: &mut Vec<Action>) {
         let TrialState::Running(step) = self.state else { return };
         let report = StepReport { step: step.name(), ok, duration_ms: ms(now_ns.saturating_sub(self.step_started_ns)), detail };
-        out.push(Action::Record(json!({ "event": "step_end", "trial": self.trial_id, "report": report })));
+        let arms: serde_json::Map<String, Value> =
+            [ArmId::Left, ArmId::Right].iter().map(|a| (a.name().to_owned(), self.arms[a.index()].as_ref().map_or(Value::Null, arm_excerpt))).collect();
+        out.push(Action::Record(json!({ "event": "step_end", "trial": self.trial_id, "report": report, "arms": arms })));
         self.steps.push(report);
     }
 
@@ -370,6 +401,27 @@ impl Trial {
         self.state = TrialState::Failed { step, reason };
         out.push(Action::Record(json!({ "event": "trial_end", "report": self.report(now_ns) })));
     }
+}
+
+/// What the planner's selections judged and why they dropped candidates.
+fn selection(status: &GraspAttemptStatus) -> Value {
+    json!({ "candidates_judged": status.candidates_judged, "candidates_dropped": status.candidates_dropped, "drop_reasons": status.drop_reasons.as_str() })
+}
+
+/// An arm's state as the record keeps it at a step's end.
+fn arm_excerpt(s: &ArmState) -> Value {
+    let mode = ArmMode::from_raw(s.mode).map_or("unknown", ArmMode::name);
+    json!({
+        "tick": s.tick,
+        "mode": mode,
+        "q": s.q,
+        "dq": s.dq,
+        "tau_measured": s.tau_measured,
+        "force_tcp_n": s.force_tcp_n,
+        "gripper_width_m": s.gripper_width_m,
+        "gripper_grasped": s.gripper_grasped != 0,
+        "faults": arm_faults::names(s.fault_flags).collect::<Vec<_>>(),
+    })
 }
 
 fn ms(ns: u64) -> f64 {

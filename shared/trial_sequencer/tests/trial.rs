@@ -44,12 +44,21 @@ impl Rig {
     }
 
     fn tick(&mut self, trial: &mut Trial, dt_ms: u64) -> Vec<Action> {
+        self.tick_all(trial, dt_ms).into_iter().filter(|a| !matches!(a, Action::Record(_))).collect()
+    }
+
+    /// The records of one tick.
+    fn records(&mut self, trial: &mut Trial, dt_ms: u64) -> Vec<serde_json::Value> {
+        self.tick_all(trial, dt_ms).into_iter().filter_map(|a| if let Action::Record(r) = a { Some(r) } else { None }).collect()
+    }
+
+    fn tick_all(&mut self, trial: &mut Trial, dt_ms: u64) -> Vec<Action> {
         self.now += dt_ms * MS;
         for a in &mut self.arms {
             a.header = MessageHeader::new(0, self.now);
         }
         let o = Observations { now_ns: self.now, arms: [Some(&self.arms[0]), Some(&self.arms[1])], grasp: self.grasp.as_ref(), frame: self.frame.as_ref() };
-        trial.tick(&o).into_iter().filter(|a| !matches!(a, Action::Record(_))).collect()
+        trial.tick(&o)
     }
 
     /// A trial 1 past its setup, the planner's grasp done and the gripper told to close.
@@ -116,6 +125,58 @@ fn a_trial_runs_every_step_and_reports_them() {
     assert_eq!(report["details"]["result_frame"]["frame_sequence"], 42);
     assert_eq!(report["details"]["grasp"]["holding_pose"], "q_default");
     assert!(report["timing_ms"]["total"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn the_record_keeps_the_selection_the_ik_solution_arm_excerpts_and_stretch_forces() {
+    let mut rig = Rig::new();
+    let mut trial = Trial::new(3, &rig.cfg, TIMEOUTS, rig.now);
+    let setup = rig.records(&mut trial, 10);
+    let end = setup.iter().find(|r| r["event"] == "step_end").unwrap();
+    assert_eq!(end["arms"]["left"]["q"].as_array().unwrap().len(), 7, "{end}");
+    assert_eq!(end["arms"]["right"]["mode"], "holding");
+    rig.planner(3, GraspAttemptState::Succeeded, "grasp motion completed");
+    let status = rig.grasp.as_mut().unwrap();
+    status.q_grasp = [0.1, -0.2, 0.3, -2.0, 0.1, 1.9, 0.7];
+    (status.trajectory_duration_s, status.trajectory_points) = (4.25, 425);
+    (status.candidates_judged, status.candidates_dropped) = (5, 2);
+    status.drop_reasons = cell_contract::FixedString::new("q_default #0: no IK solution; q_default #1: link5 in collision with the cloth");
+    let chosen = rig.records(&mut trial, 10);
+    let grasp = &chosen.iter().find(|r| r["event"] == "grasp_chosen").unwrap()["grasp"];
+    assert_eq!(grasp["ik_solution_q"][3], -2.0);
+    assert_eq!(grasp["trajectory"]["points"], 425);
+    assert_eq!(grasp["selection"]["candidates_dropped"], 2);
+    assert!(grasp["selection"]["drop_reasons"].as_str().unwrap().contains("#1: link5 in collision"));
+    rig.tick(&mut trial, 10);
+    rig.arms[1].gripper_grasped = 1;
+    rig.tick(&mut trial, 10);
+    rig.tick(&mut trial, 10);
+    for a in &mut rig.arms {
+        a.mode = ArmMode::Stretching as u32;
+        a.force_tcp_n = [3.0, 4.0, 0.0];
+    }
+    let mut samples = Vec::new();
+    for _ in 0..30 {
+        samples.extend(rig.records(&mut trial, 10).into_iter().filter(|r| r["event"] == "stretch_sample"));
+    }
+    // 300 ms of stretching, a sample every 100 ms.
+    assert!((3..=4).contains(&samples.len()), "{samples:?}");
+    assert_eq!(samples[0]["force_n"][0], 5.0);
+    assert!(samples[0]["distance_m"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn a_planner_failure_keeps_the_selection_in_the_record() {
+    let mut rig = Rig::new();
+    let mut trial = Trial::new(1, &rig.cfg, TIMEOUTS, rig.now);
+    rig.tick(&mut trial, 10);
+    rig.planner(1, GraspAttemptState::Failed, "no candidate within reach at q_default");
+    let status = rig.grasp.as_mut().unwrap();
+    (status.candidates_judged, status.candidates_dropped) = (3, 3);
+    let records = rig.records(&mut trial, 10);
+    let failed = records.iter().find(|r| r["event"] == "grasp_failed").unwrap();
+    assert_eq!(failed["selection"]["candidates_dropped"], 3);
+    assert_eq!(trial.report(rig.now)["details"]["selection"]["candidates_judged"], 3);
 }
 
 #[test]
