@@ -100,8 +100,23 @@ fn demo_runs_two_trials_and_writes_the_run_directory() {
     let empty = tempfile::tempdir().unwrap();
     let out = cell_system_tests::run_cell(&["runs", "show", empty.path().to_str().unwrap()]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("no trials.jsonl"));
-    // The summary groups the run by its policy and item; the replay shows no
-    // coverage, so only the grasp success is counted.
+    // Each succeeded trial kept its result frame in the dataset's layout; `cell
+    // coverage --trial` measures it (a mask drawn here: the replayed frame does not
+    // show the simulated cloth) and `cell eval summary` groups the run by its
+    // policy and item.
+    let mask = runs.path().join("mask.png");
+    image::GrayImage::from_fn(2208, 1242, |x, y| image::Luma([if (900..1300).contains(&x) && (300..900).contains(&y) { 255 } else { 0 }])).save(&mask).unwrap();
+    let mut measured = 0;
+    for t in trials.iter().filter(|t| t["outcome"] == "succeeded") {
+        let trial_dir = run_dir.join(format!("trial_{:03}", t["trial"].as_u64().unwrap()));
+        let observation = trial_dir.join("observation_result");
+        assert!(observation.join("image_left.png").is_file() && observation.join("depth_map.tiff").is_file(), "{}", observation.display());
+        let out = cell_system_tests::run_cell(&[
+            "coverage", observation.to_str().unwrap(), "--mask", mask.to_str().unwrap(), "--reference-area-m2", "0.5", "--trial", trial_dir.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        measured += 1;
+    }
     let summary = cell_system_tests::run_cell(&["eval", "summary", run_dir.to_str().unwrap(), "--json"]);
     assert!(summary.status.success(), "{}", String::from_utf8_lossy(&summary.stderr));
     let summary: Value = serde_json::from_str(String::from_utf8_lossy(&summary.stdout).lines().last().unwrap()).unwrap();
@@ -109,7 +124,12 @@ fn demo_runs_two_trials_and_writes_the_run_directory() {
     assert_eq!(group["trials"], 2);
     let grasped = trials.iter().filter(|t| t["steps"].as_array().unwrap().iter().any(|s| s["step"] == "close_gripper" && s["ok"] == true)).count();
     assert_eq!(group["grasp_success"]["successes"], grasped);
-    assert!(group["coverage"].is_null());
+    if measured == 0 {
+        assert!(group["coverage"].is_null());
+    } else {
+        assert_eq!(group["coverage"]["n"], measured);
+        assert!(group["coverage"]["mean"].as_f64().unwrap() > 0.0);
+    }
 }
 
 #[test]

@@ -1,13 +1,13 @@
 //! `cell demo [--trials N] [--item NAME] [--grasp-policy P] [--json]`: the unfolding
-//! task on the simulated cell. The
-//! supervisor of `cell up` runs the shipped graph (replay camera on the shared real
-//! samples, the shipped grasp models, planner, two simulated FR3s) and the trial
-//! runner ([`crate::trial_runner`]) runs N trials, printing each step as it ends.
-//! The run directory `runs/<UTC time>/` gets the append-only record
-//! (`trials.jsonl`), each trial's chosen grasp (`trial_NNN/grasp_pose.json`) and
-//! the report (`report.json`, with the grasp policy and the item, which `cell eval
-//! summary` groups by); a summary table closes the output, and with `--json` the
-//! last line is the report as one JSON object.
+//! task on the simulated cell. The supervisor of `cell up` runs the shipped graph
+//! (replay camera on the shared real samples, the shipped grasp models, planner, two
+//! simulated FR3s) and the trial runner ([`crate::trial_runner`]) runs N trials,
+//! printing each step as it ends. The run directory `runs/<UTC time>/` gets the
+//! append-only record (`trials.jsonl`), each trial's chosen grasp
+//! (`trial_NNN/grasp_pose.json`) and result frame (`trial_NNN/observation_result/`,
+//! for `cell coverage --trial`), and the report (`report.json`, with the grasp
+//! policy and the item, which `cell eval summary` groups by); a summary table closes
+//! the output, and with `--json` the last line is the report as one JSON object.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -24,7 +24,8 @@ use crate::up::{supervise, Supervision};
 
 /// What the report says about the simulation, so no figure is mistaken for a real cell's.
 const SIMULATION_NOTE: &str = "simulated cell: two simulated FR3 arms (rigid-body dynamics) holding a spring-model cloth; \
-the camera replays recorded ICRA 2024 samples (their frames do not show the simulated cloth, so no coverage is measured); \
+the camera replays recorded ICRA 2024 samples (their frames do not show the simulated cloth: each trial's observation_result \
+is the replayed frame, and a coverage measured on it says nothing about the simulated stretch); \
 steps i-ii are not run: each trial starts with the cloth held by the left arm at holding.q_default, the simulated arms restarted between trials";
 
 pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path, item: &str) -> anyhow::Result<ExitCode> {

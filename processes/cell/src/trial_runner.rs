@@ -3,7 +3,8 @@
 //! carries out what each asks for (the planner's grasp attempt on
 //! `supervisor/trial`, the right gripper, the stretch and its keepalives), appends
 //! every record to the run log (with the candidate lists seen during the grasp
-//! step) and prints each step as it ends.
+//! step), keeps each trial's result frame as `trial_NNN/observation_result/` in the
+//! dataset's format (for `cell coverage`), and prints each step as it ends.
 //!
 //! Between two trials the simulated cell is reset: the runner restarts both torque
 //! loops (SIGTERM; the supervisor starts them again), so each trial begins with the
@@ -17,7 +18,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use cell_config::CellConfig;
-use cell_contract::{clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, GraspAttemptStatus, GripperCommand, MessageHeader, ProcessRunState, TrialCommand, TrialCommandKind};
+use cell_contract::{
+    clock, ArmCommand, ArmCommandKind, ArmId, ArmState, CommandSource, FrameHeader, GraspAttemptStatus, GripperCommand, MessageHeader, ProcessRunState, TrialCommand, TrialCommandKind,
+};
 use cell_ipc::{
     receive_newest_frame, ArmCommandPublisher, ArmStateSubscriber, CandidatesSubscriber, CellNode, FrameSubscriber, GraspStatusSubscriber, GripperCommandPublisher, StatusSubscriber,
     TrialCommandPublisher,
@@ -74,6 +77,16 @@ struct Seen {
     grasp: Option<GraspAttemptStatus>,
     frame: Option<FrameSeen>,
     sequence: u64,
+    /// The newest frame's pixels and geometry, copied only during the capture step.
+    result: Option<ResultFrame>,
+}
+
+/// A copy of one camera frame: the trial's result image.
+struct ResultFrame {
+    sequence: u64,
+    header: FrameHeader,
+    rgb: Vec<u8>,
+    depth: Vec<f32>,
 }
 
 impl TrialRunner {
@@ -132,7 +145,7 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
         log.append(&json!({ "event": "trial_start", "trial": k }))?;
         let mut printed = 0;
         while !trial.is_done() && !stop.load(Ordering::Acquire) {
-            observe(ports, &mut seen)?;
+            observe(ports, &mut seen, *trial.state() == TrialState::Running(Step::Capture))?;
             record_candidates(ports, &trial, &mut log)?;
             let now = clock::monotonic_ns();
             let o = Observations { now_ns: now, arms: [seen.arms[0].as_ref(), seen.arms[1].as_ref()], grasp: seen.grasp.as_ref(), frame: seen.frame.as_ref() };
@@ -147,6 +160,10 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
         }
         let report = trial.report(clock::monotonic_ns());
         write_grasp_pose(run_dir, k, &report)?;
+        if let Some(dir) = write_result_observation(run_dir, k, &report, &seen)? {
+            log.append(&json!({ "event": "result_observation", "trial": k, "dir": dir.display().to_string() }))?;
+        }
+        seen.result = None;
         reports.push(report);
     }
     // Leave the planner idle: a planner restarted later reads this, not a grasp.
@@ -154,7 +171,7 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
     Ok(reports)
 }
 
-fn observe(ports: &Ports, seen: &mut Seen) -> anyhow::Result<()> {
+fn observe(ports: &Ports, seen: &mut Seen, keep_pixels: bool) -> anyhow::Result<()> {
     // A restarted planner gets the current trial command from the history, which
     // iceoryx2 delivers when the publisher updates its connections.
     ports.trials.update_connections().map_err(|e| anyhow::anyhow!("trial command connections: {e:?}"))?;
@@ -173,6 +190,14 @@ fn observe(ports: &Ports, seen: &mut Seen) -> anyhow::Result<()> {
         if let Ok(view) = newest.view() {
             let h = view.header;
             seen.frame = Some(FrameSeen { sequence: h.header.sequence, stamp_monotonic_ns: h.header.stamp_monotonic_ns, source: h.source.as_str().to_owned() });
+            if keep_pixels {
+                let kept = seen.result.get_or_insert_with(|| ResultFrame { sequence: 0, header: *h, rgb: Vec::new(), depth: Vec::new() });
+                (kept.sequence, kept.header) = (h.header.sequence, *h);
+                kept.rgb.clear();
+                kept.rgb.extend_from_slice(view.rgb);
+                kept.depth.clear();
+                kept.depth.extend_from_slice(view.depth);
+            }
         }
     }
     Ok(())
@@ -297,6 +322,33 @@ fn reset_simulated_arms(ports: &Ports, seen: &mut Seen, stop: &AtomicBool) -> an
     }
     seen.arms = [None, None];
     Ok(())
+}
+
+/// The trial's result frame as `trial_NNN/observation_result/` (SPEC §3's layout),
+/// when the capture step took the frame the runner kept.
+fn write_result_observation(run_dir: &std::path::Path, trial: u64, report: &Value, seen: &Seen) -> anyhow::Result<Option<PathBuf>> {
+    let (Some(kept), Some(sequence)) = (&seen.result, report["details"]["result_frame"]["frame_sequence"].as_u64()) else { return Ok(None) };
+    if kept.sequence != sequence {
+        tracing::warn!(kept = kept.sequence, result = sequence, "the result frame's pixels were not kept; no observation_result written");
+        return Ok(None);
+    }
+    let h = &kept.header;
+    let pose = |t: &cell_contract::Transform| icra_dataset::Pose::from_isometry(&transform_to_isometry(&t.column_major));
+    let joints = |arm: ArmId| seen.arms[arm.index()].map(|s| s.q.to_vec());
+    let dir = run_dir.join(format!("trial_{trial:03}")).join(icra_dataset::layout::OBSERVATION_RESULT);
+    let geometry = icra_dataset::Observation {
+        dir: dir.clone(),
+        intrinsics: icra_dataset::CameraIntrinsics { width: h.width, height: h.height, fx: h.intrinsics.fx, fy: h.intrinsics.fy, cx: h.intrinsics.cx, cy: h.intrinsics.cy },
+        camera_pose_in_world: pose(&h.world_from_camera),
+        arm_left_pose_in_world: pose(&h.world_from_arm_base[ArmId::Left.index()]),
+        arm_right_pose_in_world: pose(&h.world_from_arm_base[ArmId::Right.index()]),
+        arm_left_tcp_pose_in_world: pose(&h.world_from_tcp[ArmId::Left.index()]),
+        arm_right_tcp_pose_in_world: pose(&h.world_from_tcp[ArmId::Right.index()]),
+        arm_left_joints: joints(ArmId::Left),
+        arm_right_joints: joints(ArmId::Right),
+    };
+    icra_dataset::write_observation(&dir, &geometry, &icra_dataset::ObservationImages { rgb: &kept.rgb, depth: &kept.depth })?;
+    Ok(Some(dir))
 }
 
 /// The chosen grasp in the competition's schema (SPEC §3), beside the run log.

@@ -16,6 +16,7 @@ mod intrinsics;
 mod json;
 pub mod layout;
 mod observation;
+mod observation_writer;
 mod pose;
 mod sample;
 
@@ -28,5 +29,6 @@ pub use image_load::{left_image_source, load_left_image, load_rgb_image, ImageSo
 pub use inspect::{inspect, CameraPoseReport, InspectReport};
 pub use intrinsics::{read_intrinsics_json, CameraIntrinsics};
 pub use observation::{load_observation, read_joints_json, Observation};
+pub use observation_writer::{write_observation, ObservationImages};
 pub use pose::{read_pose_json, Pose};
 pub use sample::{list_samples, load_sample, Sample};
