@@ -1,0 +1,285 @@
+//! The fault-injection suite: the whole simulated cell runs `cell demo` trials while
+//! this driver, from a seed it prints, SIGKILLs and SIGSTOP/SIGCONTs every process
+//! but the torque loops at random moments (FAULT_SEED=N replays a run;
+//! FAULT_INJECTIONS=N sets how many, 100 by default, the CI run). For each
+//! injection it checks the outcome the cell promises:
+//!
+//! | fault | expected outcome |
+//! |---|---|
+//! | SIGKILL | the supervisor restarts the process (new pid, beating) |
+//! | SIGSTOP shorter than the heartbeat timeout, then SIGCONT | the same process beats on, not restarted |
+//! | SIGSTOP longer than the heartbeat timeout | the supervisor kills it as hung and restarts it |
+//!
+//! and, over the whole run: each torque loop's ticks are continuous (a tick count
+//! that only restarts when the trial runner resets the simulated arms between trials),
+//! no commanded torque or torque rate exceeds the FR3's limits, no arm takes a robot
+//! reflex (joint limits, velocity, torque, discontinuity, lost commands), every trial
+//! ends with an outcome (a failure with its reason), and the trial log keeps every
+//! record written before each fault. It prints a table (fault, process, count,
+//! outcome) and fails on any unexpected outcome.
+
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use cell_contract::{arm_faults, ArmId, ArmState, ProcessRunState};
+use cell_system_tests::{bin, run_cell, shipped_config, tolerate_vm_stalls, unique_cell, ArmWatch, StatusWatch};
+use fr3_model::limits::{DTAU_MAX, TAU_MAX};
+use seeded_rng::SplitMix64;
+use serde_json::Value;
+
+const VICTIMS: [&str; 3] = ["camera", "inference", "planner"];
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Fault {
+    Kill,
+    ShortStop,
+    LongStop,
+}
+
+impl Fault {
+    fn name(self) -> &'static str {
+        match self {
+            Fault::Kill => "SIGKILL",
+            Fault::ShortStop => "SIGSTOP < timeout, SIGCONT",
+            Fault::LongStop => "SIGSTOP > timeout",
+        }
+    }
+
+    fn expected(self) -> &'static str {
+        match self {
+            Fault::Kill => "restarted",
+            Fault::ShortStop => "resumed, not restarted",
+            Fault::LongStop => "killed as hung, restarted",
+        }
+    }
+}
+
+fn process(status: &mut StatusWatch, name: &str) -> Option<cell_contract::ProcessStatus> {
+    status.latest()?.as_slice().iter().find(|p| p.name.as_str() == name).copied()
+}
+
+fn beating(p: &cell_contract::ProcessStatus) -> bool {
+    p.state == ProcessRunState::Running as u32 && p.pid != 0 && p.last_heartbeat_ms < 500
+}
+
+/// Waits for `done` on the process's status; `None` when it does not come.
+fn wait_process(status: &mut StatusWatch, name: &str, limit: Duration, mut done: impl FnMut(&cell_contract::ProcessStatus) -> bool) -> Option<cell_contract::ProcessStatus> {
+    let start = Instant::now();
+    while start.elapsed() < limit {
+        if let Some(p) = process(status, name).filter(|p| done(p)) {
+            return Some(p);
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    None
+}
+
+/// The log's complete lines (a line being written is left out).
+fn log_prefix(path: &Path) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    text.rfind('\n').map_or(String::new(), |end| text[..=end].to_owned())
+}
+
+/// One injection and its outcome; `Err` says what happened instead.
+fn inject(status: &mut StatusWatch, fault: Fault, victim: &str, stop: Duration) -> Result<(), String> {
+    let Some(before) = wait_process(status, victim, Duration::from_secs(30), beating) else {
+        return Err(format!("{victim} not running before the fault"));
+    };
+    let pid = before.pid as i32;
+    match fault {
+        Fault::Kill => {
+            unsafe { libc::kill(pid, libc::SIGKILL) };
+            wait_process(status, victim, Duration::from_secs(20), |p| p.pid != before.pid && beating(p))
+                .map(|_| ())
+                .ok_or_else(|| format!("{victim} (pid {pid}) not restarted within 20 s"))
+        }
+        Fault::ShortStop => {
+            unsafe { libc::kill(pid, libc::SIGSTOP) };
+            std::thread::sleep(stop);
+            unsafe { libc::kill(pid, libc::SIGCONT) };
+            let after = wait_process(status, victim, Duration::from_secs(5), |p| p.pid == before.pid && beating(p) && p.restarts == before.restarts);
+            after.map(|_| ()).ok_or_else(|| format!("{victim} (pid {pid}) stopped {stop:?}: not beating on as the same process; now {:?}", process(status, victim)))
+        }
+        Fault::LongStop => {
+            unsafe { libc::kill(pid, libc::SIGSTOP) };
+            let restarted = wait_process(status, victim, Duration::from_secs(20), |p| p.pid != before.pid && beating(p));
+            // The supervisor killed the stopped process; a SIGCONT to it is moot.
+            unsafe { libc::kill(pid, libc::SIGCONT) };
+            restarted.map(|_| ()).ok_or_else(|| format!("{victim} (pid {pid}) stopped: not restarted as hung within 20 s"))
+        }
+    }
+}
+
+/// Checks one arm's recorded states; the number of tick runs (a torque loop's life).
+fn check_arm(arm: ArmId, states: &[ArmState], problems: &mut Vec<String>) -> usize {
+    let mut runs = usize::from(!states.is_empty());
+    for (i, s) in states.iter().enumerate() {
+        for j in 0..7 {
+            if s.tau_commanded[j].abs() > TAU_MAX[j] + 1e-9 {
+                problems.push(format!("{} arm tick {}: joint {} torque {:.3} Nm over {} Nm", arm.name(), s.tick, j + 1, s.tau_commanded[j], TAU_MAX[j]));
+            }
+        }
+        if s.fault_flags & arm_faults::ROBOT_REFLEXES != 0 {
+            problems.push(format!("{} arm tick {}: robot reflex {:?}", arm.name(), s.tick, arm_faults::names(s.fault_flags).collect::<Vec<_>>()));
+        }
+        let Some(prev) = i.checked_sub(1).map(|k| &states[k]) else { continue };
+        if s.tick < prev.tick {
+            runs += 1;
+            continue;
+        }
+        if s.tick == prev.tick {
+            problems.push(format!("{} arm: tick {} published twice", arm.name(), s.tick));
+            continue;
+        }
+        let dt = (s.tick - prev.tick) as f64 * 1e-3;
+        for j in 0..7 {
+            let rate = (s.tau_commanded[j] - prev.tau_commanded[j]).abs() / dt;
+            if rate > DTAU_MAX[j] * (1.0 + 1e-6) {
+                problems.push(format!("{} arm ticks {}..{}: joint {} torque rate {rate:.1} Nm/s over {} Nm/s", arm.name(), prev.tick, s.tick, j + 1, DTAU_MAX[j]));
+            }
+        }
+    }
+    runs
+}
+
+#[test]
+fn the_cell_survives_random_process_faults_during_trials() {
+    let seed = std::env::var("FAULT_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or_else(|| {
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.as_nanos() as u64)
+    });
+    let injections: usize = std::env::var("FAULT_INJECTIONS").ok().and_then(|s| s.parse().ok()).unwrap_or(100);
+    cell_ipc::iceoryx2::prelude::set_log_level(cell_ipc::iceoryx2::prelude::LogLevel::Error);
+    println!("fault injection: seed {seed} (FAULT_SEED={seed} replays this run), {injections} injections");
+    let mut rng = SplitMix64::new(seed);
+
+    let dir = tempfile::tempdir().unwrap();
+    let config = shipped_config(dir.path(), tolerate_vm_stalls);
+    // Short stops stay well inside the supervisor's heartbeat timeout.
+    let timeout_ms = cell_config::load_file(&config).unwrap().config.supervisor.heartbeat_timeout_ms;
+    let short_stop_ms = (timeout_ms / 3).max(20);
+    let runs = dir.path().join("runs");
+    let cell = unique_cell("faults");
+    let (left, right) = (ArmWatch::start(&cell, ArmId::Left), ArmWatch::start(&cell, ArmId::Right));
+    let mut demo = Command::new(bin("cell"))
+        .args(["demo", "--trials", "1000", "--name", &cell, "--config", config.to_str().unwrap(), "--runs-dir", runs.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let lines = Arc::new(Mutex::new(Vec::<String>::new()));
+    let reader = {
+        let (stdout, lines) = (demo.stdout.take().unwrap(), lines.clone());
+        std::thread::spawn(move || BufReader::new(stdout).lines().map_while(Result::ok).for_each(|l| lines.lock().unwrap().push(l)))
+    };
+    let start = Instant::now();
+    let run_dir: PathBuf = loop {
+        if let Some(first) = lines.lock().unwrap().first() {
+            break PathBuf::from(first.rsplit("run directory ").next().unwrap());
+        }
+        assert!(start.elapsed() < Duration::from_secs(30), "cell demo printed nothing");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let log = run_dir.join("trials.jsonl");
+    let mut status = StatusWatch::new(&cell);
+    for victim in VICTIMS {
+        assert!(wait_process(&mut status, victim, Duration::from_secs(60), beating).is_some(), "{victim} never started");
+    }
+
+    let mut outcomes: BTreeMap<(Fault, &str), (usize, Vec<String>)> = BTreeMap::new();
+    let mut snapshots = Vec::new();
+    for _ in 0..injections {
+        std::thread::sleep(Duration::from_millis(100 + rng.next_u64() % 500));
+        let victim = VICTIMS[(rng.next_u64() % VICTIMS.len() as u64) as usize];
+        let fault = match rng.next_u64() % 20 {
+            0..=7 => Fault::Kill,
+            8..=16 => Fault::ShortStop,
+            _ => Fault::LongStop,
+        };
+        let stop = Duration::from_millis(10 + rng.next_u64() % short_stop_ms);
+        snapshots.push(log_prefix(&log));
+        let result = inject(&mut status, fault, victim, stop);
+        let entry = outcomes.entry((fault, victim)).or_default();
+        entry.0 += 1;
+        if let Err(e) = result {
+            entry.1.push(e);
+        }
+    }
+    assert!(stop_demo(&cell, &mut demo), "cell demo did not stop after `cell down`");
+    reader.join().unwrap();
+
+    // The whole run.
+    let mut problems = Vec::new();
+    let resets = lines.lock().unwrap().iter().filter(|l| l.starts_with("simulated cell reset")).count();
+    for (arm, watch) in [(ArmId::Left, &left), (ArmId::Right, &right)] {
+        let states = watch.snapshot();
+        let lives = check_arm(arm, &states, &mut problems);
+        // One torque loop per trial: resets restart both loops; nothing else may.
+        if lives > resets + 1 {
+            problems.push(format!("{} torque loop restarted {} times, the trial runner reset the arms {resets} times", arm.name(), lives - 1));
+        }
+    }
+    let final_log = std::fs::read_to_string(&log).unwrap();
+    for (k, snapshot) in snapshots.iter().enumerate() {
+        if !final_log.starts_with(snapshot.as_str()) {
+            problems.push(format!("the trial log lost records written before injection {}", k + 1));
+        }
+    }
+    let records: Vec<Value> = final_log.lines().map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("a broken record {l:?}: {e}"))).collect();
+    let ends: Vec<&Value> = records.iter().filter(|r| r["event"] == "trial_end").collect();
+    for end in &ends {
+        let r = &end["report"];
+        let ok = match r["outcome"].as_str() {
+            Some("succeeded") => true,
+            Some("failed") => r["reason"].as_str().is_some_and(|s| !s.is_empty()),
+            _ => false,
+        };
+        if !ok {
+            problems.push(format!("trial {} ended without an outcome and reason: {r}", r["trial"]));
+        }
+    }
+    let failed_reasons: BTreeMap<String, usize> = ends
+        .iter()
+        .filter(|e| e["report"]["outcome"] == "failed")
+        .map(|e| e["report"]["reason"].as_str().unwrap_or("").chars().take(48).collect::<String>())
+        .fold(BTreeMap::new(), |mut m, r| {
+            *m.entry(r).or_insert(0) += 1;
+            m
+        });
+
+    println!("\n {:<28} {:<10} {:>5}  {:<28} unexpected", "fault", "process", "count", "expected outcome");
+    let mut unexpected = 0;
+    for ((fault, victim), (count, errors)) in &outcomes {
+        println!(" {:<28} {:<10} {:>5}  {:<28} {}", fault.name(), victim, count, fault.expected(), errors.len());
+        unexpected += errors.len();
+    }
+    println!(" {:<28} {:<10} {:>5}  {:<28} {}", "(whole run)", "torque loops", resets + 1, "continuous, within limits", problems.len());
+    println!(
+        "\n trials ended: {} ({} succeeded); failures by reason: {failed_reasons:#?}; torque-loop resets between trials: {resets}; records: {}",
+        ends.len(),
+        ends.iter().filter(|e| e["report"]["outcome"] == "succeeded").count(),
+        records.len()
+    );
+    let details: Vec<&String> = outcomes.values().flat_map(|(_, e)| e).chain(&problems).collect();
+    assert!(unexpected == 0 && problems.is_empty(), "seed {seed}: {} unexpected outcomes:\n{}", unexpected + problems.len(), details.iter().map(|s| s.as_str()).collect::<Vec<_>>().join("\n"));
+    assert!(outcomes.values().map(|(n, _)| n).sum::<usize>() == injections);
+    let _ = run_cell(&["down", "--name", &cell]);
+}
+
+/// `cell down`, then the demo's exit (its report written for the trials that ended).
+fn stop_demo(cell: &str, demo: &mut std::process::Child) -> bool {
+    let _ = run_cell(&["down", "--name", cell]);
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(60) {
+        if demo.try_wait().unwrap().is_some() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = demo.kill();
+    let _ = demo.wait();
+    false
+}
