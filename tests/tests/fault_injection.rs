@@ -25,9 +25,8 @@ use std::process::{Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use cell_contract::{arm_faults, ArmId, ArmState, ProcessRunState};
-use cell_system_tests::{bin, run_cell, shipped_config, tolerate_vm_stalls, unique_cell, ArmWatch, StatusWatch};
-use fr3_model::limits::{DTAU_MAX, TAU_MAX};
+use cell_contract::{ArmId, ProcessRunState};
+use cell_system_tests::{bin, check_arm_states, run_cell, shipped_config, tolerate_vm_stalls, unique_cell, ArmWatch, StatusWatch};
 use seeded_rng::SplitMix64;
 use serde_json::Value;
 
@@ -114,38 +113,6 @@ fn inject(status: &mut StatusWatch, fault: Fault, victim: &str, stop: Duration) 
     }
 }
 
-/// Checks one arm's recorded states; the number of tick runs (a torque loop's life).
-fn check_arm(arm: ArmId, states: &[ArmState], problems: &mut Vec<String>) -> usize {
-    let mut runs = usize::from(!states.is_empty());
-    for (i, s) in states.iter().enumerate() {
-        for j in 0..7 {
-            if s.tau_commanded[j].abs() > TAU_MAX[j] + 1e-9 {
-                problems.push(format!("{} arm tick {}: joint {} torque {:.3} Nm over {} Nm", arm.name(), s.tick, j + 1, s.tau_commanded[j], TAU_MAX[j]));
-            }
-        }
-        if s.fault_flags & arm_faults::ROBOT_REFLEXES != 0 {
-            problems.push(format!("{} arm tick {}: robot reflex {:?}", arm.name(), s.tick, arm_faults::names(s.fault_flags).collect::<Vec<_>>()));
-        }
-        let Some(prev) = i.checked_sub(1).map(|k| &states[k]) else { continue };
-        if s.tick < prev.tick {
-            runs += 1;
-            continue;
-        }
-        if s.tick == prev.tick {
-            problems.push(format!("{} arm: tick {} published twice", arm.name(), s.tick));
-            continue;
-        }
-        let dt = (s.tick - prev.tick) as f64 * 1e-3;
-        for j in 0..7 {
-            let rate = (s.tau_commanded[j] - prev.tau_commanded[j]).abs() / dt;
-            if rate > DTAU_MAX[j] * (1.0 + 1e-6) {
-                problems.push(format!("{} arm ticks {}..{}: joint {} torque rate {rate:.1} Nm/s over {} Nm/s", arm.name(), prev.tick, s.tick, j + 1, DTAU_MAX[j]));
-            }
-        }
-    }
-    runs
-}
-
 #[test]
 fn the_cell_survives_random_process_faults_during_trials() {
     let seed = std::env::var("FAULT_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or_else(|| {
@@ -216,7 +183,7 @@ fn the_cell_survives_random_process_faults_during_trials() {
     let resets = lines.lock().unwrap().iter().filter(|l| l.starts_with("simulated cell reset")).count();
     for (arm, watch) in [(ArmId::Left, &left), (ArmId::Right, &right)] {
         let states = watch.snapshot();
-        let lives = check_arm(arm, &states, &mut problems);
+        let lives = check_arm_states(arm, &states, &mut problems);
         // One torque loop per trial: resets restart both loops; nothing else may.
         if lives > resets + 1 {
             problems.push(format!("{} torque loop restarted {} times, the trial runner reset the arms {resets} times", arm.name(), lives - 1));
