@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The full-size grasp model (ConvNeXt-B CeDiRNet-6DoF, random weights: timing only)
 # at 768 and 1024: the Rust detection, frame -> world-frame candidates
-# (time_detection), against the bare ONNX Runtime sessions from Python on the same
+# (detection_timing), against the bare ONNX Runtime sessions from Python on the same
 # model files, alternated in one run. CPU, THREADS intra-op threads.
 #
 #     benches/grasp_model/compare.sh [FRAMES] [THREADS] [SIZES...]
@@ -16,7 +16,7 @@ sizes=("${@:-768 1024}")
 read -r -a sizes <<< "${sizes[*]}"
 dir=$(realpath -m "${BENCH_DIR:-target/grasp_model_bench}")
 mkdir -p "$dir"
-cargo build -q --release -p grasp_detection --example time_detection
+cargo build -q --release -p cell_benches --bin detection_timing
 export PYTHONPATH="$PWD/training${PYTHONPATH:+:$PYTHONPATH}"
 for size in "${sizes[@]}"; do
   model="$dir/cedirnet_convnext_base_$size.onnx"
@@ -26,7 +26,7 @@ for size in "${sizes[@]}"; do
   fi
   echo "== ConvNeXt-B $size x $size, $threads threads, $frames frames, $(date -u +%FT%TZ), load $(cut -d' ' -f1 /proc/loadavg)"
   for round in 1 2; do
-    target/release/examples/time_detection "$model" models/locnet.onnx "$frames" "$threads" 2>/dev/null | grep -E "dense model|LocNet|frame -> candidates|outside the sessions:"
+    target/release/detection_timing "$model" models/locnet.onnx "$frames" "$threads" 2>/dev/null | grep -E "dense model|LocNet|frame -> candidates|outside the sessions:"
     training/run python "$PWD"/benches/grasp_model/time_onnxruntime.py "$model" "$PWD/models/locnet.onnx" "$frames" "$threads"
   done
 done

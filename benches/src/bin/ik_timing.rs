@@ -22,10 +22,12 @@ fn poses_out() -> Option<String> {
 }
 
 fn main() {
+    // --quick (cell bench --quick): fewer poses and rounds.
+    let quick = std::env::args().any(|a| a == "--quick");
     let mut rng = SplitMix64::new(1);
     let mut hi = Q_UPPER.map(|v| v - 0.1);
     hi[3] = -0.55;
-    let configs: Vec<[f64; 7]> = (0..10_000).map(|_| rng.joints(&Q_LOWER.map(|v| v + 0.1), &hi)).collect();
+    let configs: Vec<[f64; 7]> = (0..if quick { 500 } else { 10_000 }).map(|_| rng.joints(&Q_LOWER.map(|v| v + 0.1), &hi)).collect();
     let poses: Vec<_> = configs.iter().map(|q| tcp_pose(q).to_homogeneous()).collect();
     if let Some(path) = poses_out() {
         let lines: Vec<String> = poses
@@ -39,7 +41,7 @@ fn main() {
         }
     }
 
-    let rounds = 20;
+    let rounds = if quick { 1 } else { 20 };
     let start = Instant::now();
     for _ in 0..rounds {
         for q in &configs {
@@ -57,7 +59,7 @@ fn main() {
     }
     let ik_ns = start.elapsed().as_nanos() as f64 / (rounds * configs.len()) as f64;
 
-    let sweeps = 200;
+    let sweeps = if quick { 10 } else { 200 };
     let start = Instant::now();
     for (pose, q) in poses.iter().zip(&configs).take(sweeps) {
         black_box(ik_sweep_closest(pose, 0.05, q, q));
@@ -65,7 +67,7 @@ fn main() {
     let sweep_us = start.elapsed().as_nanos() as f64 / sweeps as f64 / 1000.0;
 
     let report = json!({
-        "command": "ik_timing",
+        "command": if quick { "ik_timing --quick" } else { "ik_timing" },
         "date_utc": utc_now(),
         "machine": Machine::detect(),
         "poses": configs.len() * rounds,

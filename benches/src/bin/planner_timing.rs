@@ -25,11 +25,13 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn main() {
+    // --quick (cell bench --quick): fewer configurations, rounds and goals.
+    let quick = std::env::args().any(|a| a == "--quick");
     let cfg = cell_config::load_embedded_default().expect("embedded config").config;
     let world = scene_world(&cfg);
     let mut settings = cfg.planner.clone();
     let mut rng = SplitMix64::new(5);
-    let configs: Vec<[f64; 7]> = (0..20_000).map(|_| rng.joints(&Q_LOWER, &Q_UPPER)).collect();
+    let configs: Vec<[f64; 7]> = (0..if quick { 500 } else { 20_000 }).map(|_| rng.joints(&Q_LOWER, &Q_UPPER)).collect();
 
     let start = Instant::now();
     for q in &configs {
@@ -55,7 +57,7 @@ fn main() {
         })
         .collect();
     let checked = planning_world(&world, &settings);
-    let rounds = 5;
+    let rounds = if quick { 1 } else { 5 };
     let mut feasible = 0;
     let start = Instant::now();
     for _ in 0..rounds {
@@ -69,7 +71,7 @@ fn main() {
     let mut checks = Vec::new();
     let (mut motion_s, mut quintic_s) = (0.0, 0.0);
     let mut failures = Vec::new();
-    for (i, g) in grasps.iter().enumerate() {
+    for (i, g) in grasps.iter().enumerate().take(if quick { 3 } else { grasps.len() }) {
         let Ok(goal) = evaluate_candidate(&checked, &settings, g, &Q_BEHIND_SHEET) else {
             failures.push(format!("grasp {i}: infeasible"));
             continue;
@@ -90,7 +92,7 @@ fn main() {
     sorted.sort_by(f64::total_cmp);
     let (median, p95) = if sorted.is_empty() { (f64::NAN, f64::NAN) } else { (percentile(&sorted, 0.5), percentile(&sorted, 0.95)) };
     let report = json!({
-        "command": "planner_timing",
+        "command": if quick { "planner_timing --quick" } else { "planner_timing" },
         "date_utc": utc_now(),
         "machine": Machine::detect(),
         "cloth_spheres": world.cloth().len(),
