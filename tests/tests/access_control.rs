@@ -1,0 +1,103 @@
+//! Another Unix user on the robot PC cannot command the cell: with the cell running
+//! (as this test's user, as the systemd units run it as `cell`), the user
+//! `cellrogue` tries to stop an arm (`cell arm stop`), to publish grasp candidates
+//! (`cell candidates`) and to inject camera frames (`cell-camera`). Each fails at
+//! once with the reason, and the arm holds on undisturbed. The cell's iceoryx2
+//! files are its user's only: the service segments in /dev/shm are 0600, the
+//! management directories 0750; the test prints their modes.
+//!
+//! Creating a user needs root: CI runs as root; elsewhere the test says it skipped.
+
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, SystemTime};
+
+use cell_contract::{arm_faults, ArmId, ArmMode};
+use cell_system_tests::{arms_only_config, bin, shared_samples, unique_cell, ArmWatch, RunningCell};
+
+const OTHER_USER: &str = "cellrogue";
+
+fn ensure_other_user() {
+    let exists = Command::new("id").args(["-u", OTHER_USER]).output().is_ok_and(|o| o.status.success());
+    if !exists {
+        let out = Command::new("useradd").args(["--system", "--no-create-home", "--shell", "/usr/sbin/nologin", OTHER_USER]).output().expect("useradd");
+        assert!(out.status.success(), "useradd {OTHER_USER}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+}
+
+/// Runs `program args` as the other user; its exit status and stderr.
+fn as_other_user(program: &Path, args: &[&str]) -> (bool, String) {
+    let out = Command::new("timeout")
+        .arg("20")
+        .args(["runuser", "-u", OTHER_USER, "--"])
+        .arg(program)
+        .args(args)
+        .output()
+        .expect("runuser");
+    (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn another_user_cannot_command_an_arm_or_inject_frames() {
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } != 0 {
+        assert!(std::env::var_os("CI").is_none(), "the access-control test needs root in CI (to create the user {OTHER_USER})");
+        eprintln!("skipped: creating the user {OTHER_USER} needs root");
+        return;
+    }
+    ensure_other_user();
+    let started = SystemTime::now() - Duration::from_secs(1);
+    let dir = tempfile::tempdir().unwrap();
+    // The test user's files must be readable by the other user's tools (config).
+    std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    let config = arms_only_config(dir.path());
+    let name = unique_cell("acl");
+    let left = ArmWatch::start(&name, ArmId::Left);
+    let mut cell = RunningCell::start(&name, &["--config", config.to_str().unwrap()]);
+    cell.wait_all_running(Duration::from_secs(30));
+    let holding = left.wait_until(Duration::from_secs(10), "left arm holding", |s| s.mode == ArmMode::Holding as u32 && s.fault_flags == 0);
+
+    let samples = shared_samples();
+    let attempts: [(&str, std::path::PathBuf, Vec<&str>); 3] = [
+        ("cell arm stop --arm left", bin("cell"), vec!["arm", "stop", "--arm", "left", "--name", &name]),
+        ("cell candidates", bin("cell"), vec!["candidates", "--dataset", samples.to_str().unwrap(), "--count", "3", "--name", &name]),
+        ("cell-camera (frames)", bin("cell-camera"), vec!["--name", &name]),
+    ];
+    for (what, program, args) in &attempts {
+        let (ok, stderr) = as_other_user(program, args);
+        println!("as {OTHER_USER}: {what}: {}", stderr.lines().filter(|l| l.to_lowercase().contains("error")).last().unwrap_or("(no error line)"));
+        assert!(!ok, "{what} succeeded as {OTHER_USER}: {stderr}");
+        assert!(stderr.contains("could not be created") && stderr.contains("run as that user"), "{what}: {stderr}");
+    }
+
+    // The arm held on: no stop, no fault, the same loop ticking.
+    std::thread::sleep(Duration::from_millis(300));
+    let now = left.latest().unwrap();
+    assert_eq!(now.mode, ArmMode::Holding as u32);
+    assert_eq!(now.fault_flags & arm_faults::STOP_REQUESTED, 0, "the other user's stop took");
+    assert!(now.tick > holding.tick + 100);
+
+    // The modes of the cell's iceoryx2 files.
+    let mut segments = 0;
+    for entry in std::fs::read_dir("/dev/shm").unwrap().flatten() {
+        let meta = entry.metadata().unwrap();
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !name.starts_with("iox2_") || meta.modified().unwrap() < started || name.ends_with("global_mgmt") {
+            continue;
+        }
+        segments += 1;
+        let mode = meta.mode() & 0o777;
+        assert_eq!(mode & 0o077, 0, "/dev/shm/{name} has mode {mode:o}: others may open it");
+        if segments <= 3 {
+            println!("/dev/shm/{name}: mode {mode:o}, uid {}", meta.uid());
+        }
+    }
+    assert!(segments > 0, "no iceoryx2 segment of the cell in /dev/shm");
+    println!("{segments} segments of the cell in /dev/shm, every one 0600 or tighter");
+    for d in ["/tmp/iceoryx2", "/tmp/iceoryx2/nodes", "/tmp/iceoryx2/services"] {
+        let mode = std::fs::metadata(d).unwrap().mode() & 0o777;
+        println!("{d}: mode {mode:o}");
+        assert_eq!(mode & 0o007, 0, "{d} has mode {mode:o}: others may enter it");
+    }
+}
