@@ -250,3 +250,54 @@ fn stop_demo(cell: &str, demo: &mut std::process::Child) -> bool {
     let _ = demo.wait();
     false
 }
+
+/// The shipped description with its grasp models copied into `dir`, which the test
+/// may then take away.
+fn config_with_own_models(dir: &Path) -> (PathBuf, PathBuf) {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for name in ["cedirnet_atto_synthetic.onnx", "cedirnet_atto_synthetic.card.json", "locnet.onnx", "locnet.card.json"] {
+        std::fs::copy(repo.join("models").join(name), dir.join(name)).unwrap();
+    }
+    let dense = dir.join("cedirnet_atto_synthetic.onnx");
+    let config = shipped_config(dir, |text| {
+        let text = tolerate_vm_stalls(text);
+        let shipped = format!("{:?}", repo.join("models/cedirnet_atto_synthetic.onnx").display().to_string());
+        text.replacen(&shipped, &format!("{:?}", dense.display().to_string()), 1)
+    });
+    (config, dense)
+}
+
+#[test]
+fn a_model_file_that_disappears_keeps_inference_restarting_with_the_reason_until_it_is_back() {
+    cell_ipc::iceoryx2::prelude::set_log_level(cell_ipc::iceoryx2::prelude::LogLevel::Error);
+    let dir = tempfile::tempdir().unwrap();
+    let (config, dense) = config_with_own_models(dir.path());
+    let name = unique_cell("nomodel");
+    let right = ArmWatch::start(&name, ArmId::Right);
+    let mut cell = cell_system_tests::RunningCell::start(&name, &["--config", config.to_str().unwrap()]);
+    let before = cell.wait_all_running(Duration::from_secs(60));
+    let pid_of = |s: &cell_contract::SupervisorStatus, p: &str| s.as_slice().iter().find(|q| q.name.as_str() == p).unwrap().pid;
+
+    // The model file goes; the running process keeps its model, a restarted one cannot load it.
+    let aside = dir.path().join("moved.onnx");
+    std::fs::rename(&dense, &aside).unwrap();
+    unsafe { libc::kill(pid_of(&before, "inference") as i32, libc::SIGKILL) };
+    let (failing, _) = cell.wait_for(Duration::from_secs(30), |s| {
+        s.as_slice().iter().any(|p| p.name.as_str() == "inference" && p.restarts >= 2 && p.detail.as_str().contains("cedirnet_atto_synthetic.onnx"))
+    });
+    let detail = failing.as_slice().iter().find(|p| p.name.as_str() == "inference").unwrap().detail;
+    println!("inference without its model: {}", detail.as_str());
+    for other in ["camera", "planner", "torque_loop_left", "torque_loop_right"] {
+        assert_eq!(pid_of(&failing, other), pid_of(&before, other), "{other} was disturbed");
+    }
+
+    // Back: the next restart loads it and frames flow again.
+    std::fs::rename(&aside, &dense).unwrap();
+    let (back, took) = cell.wait_for(Duration::from_secs(30), |s| s.as_slice().iter().any(|p| p.name.as_str() == "inference" && beating(p)));
+    let received = back.as_slice().iter().find(|p| p.name.as_str() == "inference").unwrap().received;
+    cell.wait_for(Duration::from_secs(20), |s| s.as_slice().iter().any(|p| p.name.as_str() == "inference" && p.received > received + 3));
+    println!("inference running again {took:?} after the model came back");
+    let mut problems = Vec::new();
+    check_arm_states(ArmId::Right, &right.snapshot(), &mut problems);
+    assert!(problems.is_empty(), "{problems:?}");
+}

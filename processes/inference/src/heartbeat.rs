@@ -32,6 +32,9 @@ impl Heartbeat {
                 Ok((mut health, _node)) => {
                     let _ = opened.send(Ok(()));
                     beat(&mut health, period, frame_timeout, &progress, &flag);
+                    if let Some(failure) = progress.take_failure() {
+                        let _ = health.event(HealthEvent::Error, &progress.counters(), &failure);
+                    }
                     let _ = health.event(HealthEvent::Stopping, &progress.counters(), "");
                 }
                 Err(e) => {

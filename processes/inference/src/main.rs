@@ -36,7 +36,8 @@ fn run(args: Args) -> anyhow::Result<()> {
     let _heartbeat = Heartbeat::start(&cell, &cell_process::health_qos(config), config.supervisor.heartbeat_period(), frame_timeout, progress.clone())?;
 
     progress.begin();
-    let source = GraspSource::load(&loaded)?;
+    // The status line is short: the root cause (the file, the key) goes first.
+    let source = GraspSource::load(&loaded).inspect_err(|e| progress.fail(e.root_cause().to_string()))?;
     progress.end();
     tracing::info!(policy = config.inference.policy.name(), "grasp source loaded");
     let node = CellNode::create(&cell, "inference")?;

@@ -25,6 +25,8 @@ pub struct Progress {
     busy_since_ns: AtomicU64,
     /// The last warning, for the supervisor's status.
     warning: Mutex<Option<String>>,
+    /// Why the process is about to exit (a start that failed), sent as its last event.
+    failure: Mutex<Option<String>>,
 }
 
 impl Progress {
@@ -48,6 +50,17 @@ impl Progress {
         if let Ok(mut w) = self.warning.lock() {
             *w = Some(message);
         }
+    }
+
+    /// The reason the process stops on, reported as an Error event before it exits.
+    pub fn fail(&self, message: String) {
+        if let Ok(mut f) = self.failure.lock() {
+            *f = Some(message);
+        }
+    }
+
+    pub fn take_failure(&self) -> Option<String> {
+        self.failure.lock().ok().and_then(|mut f| f.take())
     }
 
     /// The warning reported since the last call, if any.

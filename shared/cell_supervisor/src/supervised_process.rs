@@ -26,6 +26,11 @@ pub struct SupervisedProcess {
     last_heartbeat: Option<Instant>,
     last_health: Option<HealthMessage>,
     detail: String,
+    /// The current child's last Error event: kept in the detail after it exits, so
+    /// `cell status` says why a process keeps failing (a model file gone, say).
+    last_error: Option<String>,
+    /// The child that exited last: its final Error event may arrive after its exit.
+    exited_pid: Option<u32>,
     kill_sent: bool,
 }
 
@@ -42,6 +47,8 @@ impl SupervisedProcess {
             last_heartbeat: None,
             last_health: None,
             detail: String::new(),
+            last_error: None,
+            exited_pid: None,
             kill_sent: false,
         }
     }
@@ -76,7 +83,11 @@ impl SupervisedProcess {
                 self.restarts += 1;
                 self.state = ProcessRunState::Restarting;
                 self.restart_at = Some(now + restart_in);
-                self.detail = format!("last exit: {reason}");
+                self.exited_pid = Some(pid);
+                self.detail = match self.last_error.take() {
+                    Some(error) => format!("{error} (last exit: {reason})"),
+                    None => format!("last exit: {reason}"),
+                };
                 return Some(SupervisionEvent::Exited { name: self.spec.name.clone(), pid, reason, restart_in });
             }
             // A process that never sent a heartbeat gets the startup allowance.
@@ -102,6 +113,7 @@ impl SupervisedProcess {
     fn start(&mut self, now: Instant) -> SupervisionEvent {
         self.last_heartbeat = None;
         self.last_health = None;
+        self.last_error = None;
         self.kill_sent = false;
         match ChildProcess::spawn(&self.spec) {
             Ok(child) => {
@@ -126,12 +138,19 @@ impl SupervisedProcess {
     /// message from a previous, killed instance must not keep a hung one alive).
     pub fn on_health(&mut self, message: &HealthMessage, now: Instant) -> bool {
         if self.pid() != Some(message.pid) {
+            // The last words of the child that just exited still say why.
+            if self.exited_pid == Some(message.pid) && message.event() == Some(HealthEvent::Error) && !self.detail.starts_with(message.detail.as_str()) {
+                self.detail = format!("{} ({})", message.detail.as_str(), self.detail);
+            }
             return false;
         }
         self.last_heartbeat = Some(now);
         self.state = ProcessRunState::Running;
         if matches!(message.event(), Some(HealthEvent::Warning | HealthEvent::Error)) {
             self.detail = message.detail.as_str().to_owned();
+        }
+        if message.event() == Some(HealthEvent::Error) {
+            self.last_error = Some(message.detail.as_str().to_owned());
         }
         self.last_health = Some(*message);
         true
