@@ -5,37 +5,82 @@
 use cell_contract::{arm_faults, ArmId, ArmState};
 use fr3_model::limits::{DTAU_MAX, TAU_MAX};
 
-/// Checks one arm's states in the order received, adding each violation to
-/// `problems`; returns the number of torque-loop lives seen (a tick count that
-/// starts again is a new loop).
-pub fn check_arm_states(arm: ArmId, states: &[ArmState], problems: &mut Vec<String>) -> usize {
-    let mut runs = usize::from(!states.is_empty());
-    for (i, s) in states.iter().enumerate() {
+/// Problems kept word for word; the rest are only counted.
+const KEPT_PROBLEMS: usize = 20;
+
+/// The checks, one state at a time in the order received (a long run keeps only
+/// the previous state).
+pub struct ArmStateCheck {
+    arm: ArmId,
+    prev: Option<ArmState>,
+    /// Torque-loop lives seen: a tick count that starts again is a new loop.
+    pub lives: usize,
+    pub states: u64,
+    pub problems: Vec<String>,
+    pub problem_count: u64,
+}
+
+impl ArmStateCheck {
+    pub fn new(arm: ArmId) -> Self {
+        ArmStateCheck { arm, prev: None, lives: 0, states: 0, problems: Vec::new(), problem_count: 0 }
+    }
+
+    fn problem(&mut self, message: String) {
+        self.problem_count += 1;
+        if self.problems.len() < KEPT_PROBLEMS {
+            self.problems.push(message);
+        }
+    }
+
+    pub fn observe(&mut self, s: &ArmState) {
+        let arm = self.arm.name();
+        self.states += 1;
         for j in 0..7 {
             if s.tau_commanded[j].abs() > TAU_MAX[j] + 1e-9 {
-                problems.push(format!("{} arm tick {}: joint {} torque {:.3} Nm over {} Nm", arm.name(), s.tick, j + 1, s.tau_commanded[j], TAU_MAX[j]));
+                self.problem(format!("{arm} arm tick {}: joint {} torque {:.3} Nm over {} Nm", s.tick, j + 1, s.tau_commanded[j], TAU_MAX[j]));
             }
         }
-        if s.fault_flags & arm_faults::ROBOT_REFLEXES != 0 {
-            problems.push(format!("{} arm tick {}: robot reflex {:?}", arm.name(), s.tick, arm_faults::names(s.fault_flags).collect::<Vec<_>>()));
-        }
-        let Some(prev) = i.checked_sub(1).map(|k| &states[k]) else { continue };
+        let Some(prev) = self.prev.replace(*s) else {
+            self.lives = 1;
+            self.reflex(s, 0);
+            return;
+        };
         if s.tick < prev.tick {
-            runs += 1;
-            continue;
+            self.lives += 1;
+            self.reflex(s, 0);
+            return;
         }
+        self.reflex(s, prev.fault_flags);
         if s.tick == prev.tick {
-            problems.push(format!("{} arm: tick {} published twice", arm.name(), s.tick));
-            continue;
+            self.problem(format!("{arm} arm: tick {} published twice", s.tick));
+            return;
         }
         let dt = (s.tick - prev.tick) as f64 * 1e-3;
         for j in 0..7 {
             let rate = (s.tau_commanded[j] - prev.tau_commanded[j]).abs() / dt;
             if rate > DTAU_MAX[j] * (1.0 + 1e-6) {
-                problems.push(format!("{} arm ticks {}..{}: joint {} torque rate {rate:.1} Nm/s over {} Nm/s", arm.name(), prev.tick, s.tick, j + 1, DTAU_MAX[j]));
+                self.problem(format!("{arm} arm ticks {}..{}: joint {} torque rate {rate:.1} Nm/s over {} Nm/s", prev.tick, s.tick, j + 1, DTAU_MAX[j]));
             }
         }
     }
-    runs
+
+    /// A robot reflex, once when it appears (it stays latched).
+    fn reflex(&mut self, s: &ArmState, before: u32) {
+        let new = s.fault_flags & arm_faults::ROBOT_REFLEXES & !before;
+        if new != 0 {
+            self.problem(format!("{} arm tick {}: robot reflex {:?}", self.arm.name(), s.tick, arm_faults::names(new).collect::<Vec<_>>()));
+        }
+    }
 }
 
+/// Checks one arm's states in the order received, adding each violation to
+/// `problems`; returns the number of torque-loop lives seen.
+pub fn check_arm_states(arm: ArmId, states: &[ArmState], problems: &mut Vec<String>) -> usize {
+    let mut check = ArmStateCheck::new(arm);
+    states.iter().for_each(|s| check.observe(s));
+    if check.problem_count > check.problems.len() as u64 {
+        check.problems.push(format!("... {} problems in all", check.problem_count));
+    }
+    problems.extend(check.problems);
+    check.lives
+}

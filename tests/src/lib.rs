@@ -13,7 +13,7 @@ use cell_ipc::{CellNode, StatusSubscriber};
 mod arm_checks;
 mod arm_rig;
 mod shipped_config;
-pub use arm_checks::check_arm_states;
+pub use arm_checks::{check_arm_states, ArmStateCheck};
 pub use arm_rig::{arms_only_config, ArmWatch, TestPlanner};
 pub use shipped_config::{shipped_config, tolerate_vm_stalls};
 
