@@ -15,6 +15,7 @@ mod down;
 mod holding_arm;
 mod live_view;
 mod plan;
+mod reload;
 mod runs;
 mod status;
 mod trial_runner;
@@ -64,6 +65,12 @@ enum Command {
         /// The cloth item of these trials, as `cell eval summary` groups them.
         #[arg(long, default_value = "simulated_cloth")]
         item: String,
+    },
+    /// A running cell takes its description again: validated here (an invalid value
+    /// is named, the cell untouched), then every process but the torque loops restarts with it.
+    Reload {
+        #[command(flatten)]
+        process: ProcessArgs,
     },
     /// Ask a running cell's supervisor to shut the cell down.
     Down {
@@ -351,6 +358,7 @@ fn main() -> ExitCode {
         Command::Up { process, sim, quiet } => up::run(&process, sim, quiet),
         Command::Demo { process, trials, json, runs_dir, item } => demo::run(&process, trials, json, &runs_dir, &item),
         Command::Down { name } => down::run(&name),
+        Command::Reload { process } => reload::run(&process),
         Command::Status { name, json } => status::run(&name, json),
         Command::Arm { process, command } => run_arm(&process, command),
         Command::Ik => ik::run(),

@@ -99,13 +99,19 @@ pub fn supervise(loaded: &LoadedConfig, cell: &str, args: &ProcessArgs, options:
     systemd::ready();
 
     let mut shutdown_requested = false;
+    let mut reload_requested = false;
     let on_event = |id: WaitSetAttachmentId<ipc::Service>| {
         if id.has_event_from(&control_event) {
             let _ = control.try_wait(|event| {
                 if event.id == EventId::new(SupervisorControl::Shutdown as usize) {
                     shutdown_requested = true;
+                } else if event.id == EventId::new(SupervisorControl::Reload as usize) {
+                    reload_requested = true;
                 }
             });
+            if std::mem::take(&mut reload_requested) {
+                reload(args, &cell, &mut table);
+            }
             if shutdown_requested {
                 tracing::info!("shutdown requested (cell down)");
                 return CallbackProgression::Stop;
@@ -186,6 +192,34 @@ fn timings(loaded: &LoadedConfig) -> SupervisionTimings {
         stable_after: s.stable_after(),
         shutdown_grace: Duration::from_millis(s.shutdown_grace_ms),
     }
+}
+
+/// `cell reload`: the cell description read again; when it is valid and describes
+/// the same processes, every process but the torque loops is restarted with it (a
+/// torque loop holding an arm is restarted only deliberately). An invalid file or a
+/// changed process graph leaves the cell as it runs, with the reason logged.
+fn reload(args: &ProcessArgs, cell: &str, table: &mut ProcessTable) {
+    let loaded = match args.load() {
+        Ok((loaded, _)) => loaded,
+        Err(e) => {
+            tracing::error!("config reload rejected, the cell runs on unchanged: {e}");
+            return;
+        }
+    };
+    let specs = match process_specs(&loaded, args, cell) {
+        Ok(specs) => specs,
+        Err(e) => {
+            tracing::error!("config reload rejected, the cell runs on unchanged: {e:#}");
+            return;
+        }
+    };
+    let running: Vec<&ProcessSpec> = table.processes().iter().map(|p| p.spec()).collect();
+    if specs.len() != running.len() || specs.iter().zip(&running).any(|(a, b)| a != *b) {
+        tracing::error!("config reload rejected: the process graph changed; restart the cell (cell down, cell up) to apply it");
+        return;
+    }
+    let restarted: Vec<String> = specs.iter().filter(|s| !s.program.ends_with("cell-torque-loop")).filter(|s| table.restart(&s.name)).map(|s| s.name.clone()).collect();
+    tracing::info!(source = %loaded.source, restarted = ?restarted, "config reloaded");
 }
 
 fn process_specs(loaded: &LoadedConfig, args: &ProcessArgs, cell: &str) -> anyhow::Result<Vec<ProcessSpec>> {

@@ -87,4 +87,7 @@ impl SupervisorStatus {
 #[repr(usize)]
 pub enum SupervisorControl {
     Shutdown = 1,
+    /// Re-read the cell description and restart the processes outside the torque
+    /// loops with it (`cell reload`).
+    Reload = 2,
 }

@@ -38,6 +38,12 @@ impl ProcessTable {
         &self.processes
     }
 
+    /// Restarts the named process (SIGTERM; it comes back as after an exit);
+    /// false when it does not run.
+    pub fn restart(&mut self, name: &str) -> bool {
+        self.processes.iter_mut().find(|p| p.name() == name).is_some_and(SupervisedProcess::request_restart)
+    }
+
     pub fn poll(&mut self, now: Instant) -> Vec<SupervisionEvent> {
         let timings = self.timings;
         self.processes.iter_mut().filter_map(|p| p.poll(now, &timings)).collect()

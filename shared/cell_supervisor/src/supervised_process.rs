@@ -156,6 +156,21 @@ impl SupervisedProcess {
         true
     }
 
+    pub fn spec(&self) -> &ProcessSpec {
+        &self.spec
+    }
+
+    /// Sends SIGTERM; [`Self::poll`] restarts it once it has exited (a reload).
+    pub fn request_restart(&mut self) -> bool {
+        match &self.child {
+            Some(child) if self.state != ProcessRunState::Stopped => {
+                child.signal(libc::SIGTERM);
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// Sends SIGTERM; [`Self::poll`] is no longer restarting it.
     pub fn request_stop(&mut self) {
         self.state = ProcessRunState::Stopped;
