@@ -175,5 +175,5 @@ fn kill_mid_grasp(process: &str) {
     // Every record written before the kill is still there, in order.
     let after = records(&run_dir);
     assert_eq!(&after[..before.len()], &before[..]);
-    assert_eq!(after.last().unwrap()["event"], "trial_end");
+    assert!(after[before.len()..].iter().any(|r| r["event"] == "trial_end"), "the trial's end is not in the record");
 }

@@ -99,7 +99,10 @@ fn run(ports: &Ports, config: &CellConfig, stop: &AtomicBool) {
         for (slot, sub) in latest.iter_mut().zip(&ports.states) {
             loop {
                 match sub.receive() {
-                    Ok(Some(sample)) => *slot = Some(*sample.payload()),
+                    Ok(Some(sample)) => match sample.payload().validate() {
+                        Ok(()) => *slot = Some(*sample.payload()),
+                        Err(e) => tracing::debug!("holding arm: arm state rejected: {e}"),
+                    },
                     Ok(None) => break,
                     Err(e) => {
                         tracing::warn!(error = ?e, "holding arm: receiving an arm state failed");

@@ -177,7 +177,10 @@ fn observe(ports: &Ports, seen: &mut Seen, keep_pixels: bool) -> anyhow::Result<
     ports.trials.update_connections().map_err(|e| anyhow::anyhow!("trial command connections: {e:?}"))?;
     for (slot, sub) in seen.arms.iter_mut().zip(&ports.states) {
         while let Some(sample) = sub.receive().context("receiving arm state")? {
-            *slot = Some(*sample.payload());
+            match sample.payload().validate() {
+                Ok(()) => *slot = Some(*sample.payload()),
+                Err(e) => tracing::debug!("arm state rejected: {e}"),
+            }
         }
     }
     while let Some(sample) = ports.grasp.receive().context("receiving grasp status")? {

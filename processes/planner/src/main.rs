@@ -97,7 +97,13 @@ fn run(args: Args) -> anyhow::Result<()> {
         }
         for (slot, sub) in latest.iter_mut().zip(&states) {
             while let Some(sample) = sub.receive().context("receiving arm state")? {
-                *slot = Some(*sample.payload());
+                match sample.payload().validate() {
+                    Ok(()) => *slot = Some(*sample.payload()),
+                    Err(e) => {
+                        counters.rejected += 1;
+                        tracing::debug!("arm state rejected: {e}");
+                    }
+                }
             }
         }
         // The cloth matters only when candidates are awaited; other frames are just

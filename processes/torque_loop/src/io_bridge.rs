@@ -93,7 +93,12 @@ impl IoBridge {
         if let Some(partner) = &self.ports.partner {
             let mut newest = None;
             while let Ok(Some(sample)) = partner.receive() {
-                newest = Some((sample.base_from_tcp.translation(), sample.gripper_grasped != 0));
+                // A state that fails its checks never reaches the cloth model.
+                if sample.validate().is_ok() {
+                    newest = Some((sample.base_from_tcp.translation(), sample.gripper_grasped != 0));
+                } else {
+                    shared.inputs_rejected.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                }
             }
             if let Some((tcp, grasped)) = newest {
                 shared.partner.store(tcp, grasped);

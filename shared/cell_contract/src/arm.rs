@@ -148,6 +148,23 @@ pub mod commander_flags {
 }
 
 impl ArmState {
+    /// What a reader of `arm/<side>/state` checks before using a state: the header
+    /// (contract version, stamp) and finite joints, torques, force, TCP and gripper.
+    pub fn validate(&self) -> Result<(), ContractError> {
+        const MSG: &str = "arm state";
+        self.header.validate()?;
+        check_finite(MSG, "q", &self.q)?;
+        check_finite(MSG, "dq", &self.dq)?;
+        check_finite(MSG, "tau_measured", &self.tau_measured)?;
+        check_finite(MSG, "tau_commanded", &self.tau_commanded)?;
+        check_finite(MSG, "force_tcp_n", &self.force_tcp_n)?;
+        check_finite(MSG, "gripper_width_m", &[self.gripper_width_m])?;
+        if !self.base_from_tcp.is_finite() {
+            return Err(ContractError::NotFinite { message: MSG, field: "base_from_tcp" });
+        }
+        Ok(())
+    }
+
     pub fn zeroed() -> Self {
         Self {
             header: MessageHeader::new(0, 0),
@@ -334,5 +351,26 @@ impl GripperCommand {
             });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_arm_state_with_nan_or_another_version_is_refused() {
+        let mut s = ArmState::zeroed();
+        s.header = MessageHeader::now(1);
+        assert!(s.validate().is_ok());
+        let mut nan = s;
+        nan.q[3] = f64::NAN;
+        assert!(nan.validate().unwrap_err().to_string().contains("q"));
+        let mut tcp = s;
+        tcp.base_from_tcp.column_major[13] = f64::INFINITY;
+        assert!(tcp.validate().unwrap_err().to_string().contains("base_from_tcp"));
+        let mut old = s;
+        old.header.contract_version = crate::CONTRACT_VERSION - 1;
+        assert!(old.validate().is_err());
     }
 }
