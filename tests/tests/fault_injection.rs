@@ -301,3 +301,77 @@ fn a_model_file_that_disappears_keeps_inference_restarting_with_the_reason_until
     check_arm_states(ArmId::Right, &right.snapshot(), &mut problems);
     assert!(problems.is_empty(), "{problems:?}");
 }
+
+/// Set in the re-executed test inside its own mount namespace.
+const SHM_INNER: &str = "CELL_TEST_SHM_FULL_INNER";
+
+#[test]
+fn a_nearly_full_dev_shm_keeps_the_camera_restarting_with_the_reason_until_space_is_back() {
+    if std::env::var_os(SHM_INNER).is_some() {
+        return shm_full_inside_namespace();
+    }
+    // The cell runs in a private mount namespace with its own 400 MB /dev/shm, which
+    // the test then fills; the machine's /dev/shm is not touched.
+    let probe = Command::new("unshare").args(["-m", "true"]).status();
+    if !probe.map(|s| s.success()).unwrap_or(false) {
+        assert!(std::env::var_os("CI").is_none(), "CI runs as root and must be able to run this test");
+        eprintln!("skipped: unshare -m is not permitted here");
+        return;
+    }
+    let exe = std::env::current_exe().unwrap();
+    let script = format!(
+        "mount -t tmpfs -o size=400m tmpfs /dev/shm && exec {} --exact a_nearly_full_dev_shm_keeps_the_camera_restarting_with_the_reason_until_space_is_back --nocapture",
+        exe.display()
+    );
+    let out = Command::new("unshare").args(["-m", "sh", "-c", &script]).env(SHM_INNER, "1").output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    println!("{}", stdout.lines().filter(|l| l.starts_with("shm:")).collect::<Vec<_>>().join("\n"));
+    assert!(out.status.success() && stdout.contains("test result: ok. 1 passed"), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+}
+
+fn shm_full_inside_namespace() {
+    cell_ipc::iceoryx2::prelude::set_log_level(cell_ipc::iceoryx2::prelude::LogLevel::Error);
+    let dir = tempfile::tempdir().unwrap();
+    let config = shipped_config(dir.path(), |text| {
+        tolerate_vm_stalls(text).replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n").replace("name = \"planner\"\n", "name = \"planner\"\nenabled = false\n")
+    });
+    let name = unique_cell("shmfull");
+    let mut cell = cell_system_tests::RunningCell::start(&name, &["--config", config.to_str().unwrap()]);
+    let before = cell.wait_all_running(Duration::from_secs(60));
+    let pid_of = |s: &cell_contract::SupervisorStatus, p: &str| s.as_slice().iter().find(|q| q.name.as_str() == p).unwrap().pid;
+
+    // All but 16 MB of /dev/shm taken, then the camera restarted into it.
+    let free = |path: &str| -> u64 {
+        let c = std::ffi::CString::new(path).unwrap();
+        let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+        assert_eq!(unsafe { libc::statvfs(c.as_ptr(), &mut st) }, 0);
+        st.f_bavail as u64 * st.f_frsize as u64
+    };
+    let filler = Path::new("/dev/shm/test_filler");
+    let file = std::fs::File::create(filler).unwrap();
+    // What the cell holds may still grow while we fill: take it in 4 MB steps.
+    use std::os::fd::AsRawFd;
+    let mut take = 0u64;
+    while free("/dev/shm") > 24 << 20 {
+        let step = (free("/dev/shm") - (16 << 20)).min(4 << 20);
+        if unsafe { libc::posix_fallocate(file.as_raw_fd(), take as i64, step as i64) } != 0 {
+            break;
+        }
+        take += step;
+    }
+    println!("shm: {} MB of /dev/shm taken, {} MB left", take >> 20, free("/dev/shm") >> 20);
+    unsafe { libc::kill(pid_of(&before, "camera") as i32, libc::SIGKILL) };
+    let (failing, _) = cell.wait_for(Duration::from_secs(30), |s| s.as_slice().iter().any(|p| p.name.as_str() == "camera" && p.restarts >= 3));
+    let detail = failing.as_slice().iter().find(|p| p.name.as_str() == "camera").unwrap().detail;
+    println!("shm: camera: {}", detail.as_str());
+    assert!(detail.as_str().contains("MB free"), "the camera's status does not say why: {}", detail.as_str());
+    for other in ["torque_loop_left", "torque_loop_right"] {
+        assert_eq!(pid_of(&failing, other), pid_of(&before, other), "{other} was disturbed");
+    }
+
+    // Space back: the camera runs again.
+    drop(file);
+    std::fs::remove_file(filler).unwrap();
+    let (_, took) = cell.wait_for(Duration::from_secs(30), |s| s.as_slice().iter().any(|p| p.name.as_str() == "camera" && beating(p)));
+    println!("shm: camera running again {took:?} after the space came back");
+}

@@ -37,15 +37,22 @@ fn run(args: Args) -> anyhow::Result<()> {
     let layout = FrameLayout::new(config.camera.width, config.camera.height);
     let frame_qos = cell_process::frame_qos(config);
     let health_qos = cell_process::health_qos(config);
-    check_shared_memory(
-        SHM_DIR.as_ref(),
-        frame_qos.shared_memory_bytes(layout.payload_len()) as u64,
-        &format!("camera frames: {} samples of {} bytes", frame_qos.samples_per_publisher(), layout.payload_len()),
-    )?;
-
     let node = CellNode::create(&cell, "camera")?;
     let mut health = HealthReporter::new(node.health_publisher(&health_qos)?, "camera");
     let mut counters = HealthCounters::default();
+    // A /dev/shm too full for the frames is said to the supervisor too, so `cell
+    // status` shows why the camera keeps restarting.
+    if let Err(e) = check_shared_memory(
+        SHM_DIR.as_ref(),
+        frame_qos.shared_memory_bytes(layout.payload_len()) as u64,
+        &format!("camera frames: {} samples of {} bytes", frame_qos.samples_per_publisher(), layout.payload_len()),
+    ) {
+        let _ = health.event(HealthEvent::Error, &counters, &e.to_string());
+        // The sample lives in this process's segment: give the supervisor a few of
+        // its ticks to take it before the exit unmaps it.
+        std::thread::sleep(config.supervisor.tick() * 4);
+        return Err(e.into());
+    }
     health.event(HealthEvent::Started, &counters, "")?;
     let publisher = node.frame_publisher(&frame_qos, layout.payload_len())?;
     let notifier = node.notifier(&node.names().camera_frame())?;

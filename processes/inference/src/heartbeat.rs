@@ -34,6 +34,9 @@ impl Heartbeat {
                     beat(&mut health, period, frame_timeout, &progress, &flag);
                     if let Some(failure) = progress.take_failure() {
                         let _ = health.event(HealthEvent::Error, &progress.counters(), &failure);
+                        // The sample lives in this process's segment: the supervisor
+                        // takes it within a tick or two, before the exit unmaps it.
+                        std::thread::sleep(period * 2);
                     }
                     let _ = health.event(HealthEvent::Stopping, &progress.counters(), "");
                 }
