@@ -1,4 +1,5 @@
-//! The frame sizes measured: three round payload sizes and the real ZED2i 2K frame.
+//! The payload sizes measured: a joint command's (seven f64), three round sizes and
+//! the real ZED2i 2K frame.
 
 use anyhow::{bail, Result};
 use cell_contract::FrameLayout;
@@ -12,6 +13,9 @@ pub const SIZE_TOLERANCE: f64 = 0.05;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SizeName {
+    /// About a joint command: an 8 x 1 frame, 56 bytes of image and depth (seven f64).
+    #[value(name = "command")]
+    JointCommand,
     #[value(name = "1mb")]
     OneMb,
     #[value(name = "5mb")]
@@ -24,7 +28,8 @@ pub enum SizeName {
 }
 
 impl SizeName {
-    pub const ALL: [SizeName; 4] = [
+    pub const ALL: [SizeName; 5] = [
+        SizeName::JointCommand,
         SizeName::OneMb,
         SizeName::FiveMb,
         SizeName::TwentyMb,
@@ -43,6 +48,7 @@ pub struct SizeCase {
 impl SizeCase {
     pub fn new(name: SizeName) -> Result<Self> {
         let (label, layout) = match name {
+            SizeName::JointCommand => ("joint command", FrameLayout::new(8, 1)),
             SizeName::OneMb => ("1 MB", layout_near(1_000_000, SYNTHETIC_WIDTH)?),
             SizeName::FiveMb => ("5 MB", layout_near(5_000_000, SYNTHETIC_WIDTH)?),
             SizeName::TwentyMb => ("20 MB", layout_near(20_000_000, SYNTHETIC_WIDTH)?),
@@ -116,6 +122,12 @@ mod tests {
             FrameLayout::new(2208, 1242).payload_len()
         );
         assert!((19_000_000..19_500_000).contains(&case.payload_bytes()));
+    }
+
+    #[test]
+    fn the_command_case_is_command_sized() {
+        let case = SizeCase::new(SizeName::JointCommand).unwrap();
+        assert!(case.payload_bytes() < 256, "{} bytes", case.payload_bytes());
     }
 
     #[test]
