@@ -24,6 +24,8 @@ pub struct LoopSamples {
     pub missed_periods: u64,
     pub trajectories_completed: u64,
     pub realtime: RealtimeOutcome,
+    /// Faults the loop latched during the run (empty on a clean run).
+    pub latched_faults: Vec<&'static str>,
 }
 
 pub const FIFO_PRIORITY: i32 = 80;
@@ -87,10 +89,12 @@ pub fn run_torque_loop(ticks: usize, cell: &str) -> anyhow::Result<LoopSamples> 
         compute_ns.push(compute);
     }
     let missed_periods = shared.missed_deadlines.load(Ordering::Relaxed);
-    anyhow::ensure!(rt.controller().faults() == 0, "the loop latched faults {:#x} during the run", rt.controller().faults());
+    // A fault here is a measurement too: on a machine without PREEMPT_RT a stall of
+    // 20 periods raises communication_constraints, as it would on a real FR3.
+    let latched_faults: Vec<&'static str> = cell_contract::arm_faults::names(rt.controller().faults()).collect();
     shared.finished.store(true, Ordering::Release);
     let _ = io.join();
-    Ok(LoopSamples { lateness_ns, compute_ns, missed_periods, trajectories_completed: completed, realtime })
+    Ok(LoopSamples { lateness_ns, compute_ns, missed_periods, trajectories_completed: completed, realtime, latched_faults })
 }
 
 /// cyclictest's wake-up latencies at 1 kHz, same priority, same duration.

@@ -77,11 +77,12 @@ fn benches() -> Vec<Bench> {
             full: args(&["--seconds", "30", "--json"]),
             headline: |r| {
                 format!(
-                    "compute p99.9 {:.1} us, lateness p99 {:.1} us = {:.2} x cyclictest p99, missed periods {}",
+                    "compute p99.9 {:.1} us, lateness p99 {:.1} us = {:.2} x cyclictest p99, missed periods {}, latched faults {}",
                     f(&r["loop_compute"]["p999_us"]),
                     f(&r["loop_lateness"]["p99_us"]),
                     f(&r["lateness_p99_over_cyclictest_p99"]),
-                    r["missed_periods"]
+                    r["missed_periods"],
+                    r["latched_faults"]
                 )
             },
         },

@@ -49,6 +49,7 @@ fn main() -> anyhow::Result<()> {
         "lateness_p99_over_cyclictest_p99": ratio,
         "missed_periods": run.missed_periods,
         "trajectories_completed": run.trajectories_completed,
+        "latched_faults": run.latched_faults,
     });
     if args.json {
         println!("{report}");
@@ -58,7 +59,7 @@ fn main() -> anyhow::Result<()> {
         println!("{:<28} {:>10.1} {:>10.1} {:>10.1} {:>10.1}", "loop compute (read->write)", compute.median_us, compute.p99_us, compute.p999_us, compute.max_us);
         println!("{:<28} {:>10.1} {:>10.1} {:>10.1} {:>10.1}", "loop wake-up lateness", lateness.median_us, lateness.p99_us, lateness.p999_us, lateness.max_us);
         println!("{:<28} {:>10.1} {:>10.1} {:>10.1} {:>10.1}", "cyclictest latency", cq(0.5), cq(0.99), cq(0.999), cyclic.max_us as f64);
-        println!("lateness p99 / cyclictest p99 = {ratio:.2}; missed periods {}; trajectories tracked {}", run.missed_periods, run.trajectories_completed);
+        println!("lateness p99 / cyclictest p99 = {ratio:.2}; missed periods {}; trajectories tracked {}; latched faults {:?}", run.missed_periods, run.trajectories_completed, run.latched_faults);
         println!("{report}");
     }
     Ok(())
