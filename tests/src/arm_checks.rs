@@ -35,9 +35,9 @@ impl ArmStateCheck {
     pub fn observe(&mut self, s: &ArmState) {
         let arm = self.arm.name();
         self.states += 1;
-        for j in 0..7 {
-            if s.tau_commanded[j].abs() > TAU_MAX[j] + 1e-9 {
-                self.problem(format!("{arm} arm tick {}: joint {} torque {:.3} Nm over {} Nm", s.tick, j + 1, s.tau_commanded[j], TAU_MAX[j]));
+        for (j, (tau, max)) in s.tau_commanded.iter().zip(TAU_MAX).enumerate() {
+            if tau.abs() > max + 1e-9 {
+                self.problem(format!("{arm} arm tick {}: joint {} torque {tau:.3} Nm over {max} Nm", s.tick, j + 1));
             }
         }
         let Some(prev) = self.prev.replace(*s) else {
@@ -56,10 +56,10 @@ impl ArmStateCheck {
             return;
         }
         let dt = (s.tick - prev.tick) as f64 * 1e-3;
-        for j in 0..7 {
-            let rate = (s.tau_commanded[j] - prev.tau_commanded[j]).abs() / dt;
-            if rate > DTAU_MAX[j] * (1.0 + 1e-6) {
-                self.problem(format!("{arm} arm ticks {}..{}: joint {} torque rate {rate:.1} Nm/s over {} Nm/s", prev.tick, s.tick, j + 1, DTAU_MAX[j]));
+        for (j, ((now, before), max)) in s.tau_commanded.iter().zip(&prev.tau_commanded).zip(DTAU_MAX).enumerate() {
+            let rate = (now - before).abs() / dt;
+            if rate > max * (1.0 + 1e-6) {
+                self.problem(format!("{arm} arm ticks {}..{}: joint {} torque rate {rate:.1} Nm/s over {max} Nm/s", prev.tick, s.tick, j + 1));
             }
         }
     }

@@ -66,7 +66,7 @@ fn another_user_cannot_command_an_arm_or_inject_frames() {
     ];
     for (what, program, args) in &attempts {
         let (ok, stderr) = as_other_user(program, args);
-        println!("as {OTHER_USER}: {what}: {}", stderr.lines().filter(|l| l.to_lowercase().contains("error")).last().unwrap_or("(no error line)"));
+        println!("as {OTHER_USER}: {what}: {}", stderr.lines().rfind(|l| l.to_lowercase().contains("error")).unwrap_or("(no error line)"));
         assert!(!ok, "{what} succeeded as {OTHER_USER}: {stderr}");
         assert!(stderr.contains("could not be created") && stderr.contains("run as that user"), "{what}: {stderr}");
     }

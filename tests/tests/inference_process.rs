@@ -196,7 +196,7 @@ fn publish_sheet(publisher: &cell_ipc::FramePublisher, sequence: u64, depth_sour
     let left = c.arms.left.base.to_isometry();
     let tcp = (left * fr3_model::kinematics::tcp_pose(&c.holding.q_default)).translation.vector;
     let on_sheet = hanging_sheet(tcp);
-    let k = c.camera.intrinsics.clone();
+    let k = c.camera.intrinsics;
     publish_frame(publisher, layout, sequence, |header, payload| {
         header.intrinsics = cell_contract::CameraIntrinsics { fx: k.fx, fy: k.fy, cx: k.cx, cy: k.cy };
         header.world_from_camera = isometry_to_transform(&camera);

@@ -210,7 +210,7 @@ fn a_rogue_publisher_on_every_service_is_rejected_and_the_cell_holds() {
     let left_before_attack = left.snapshot().len();
     assert!(left_before_attack > 0);
 
-    let seed = 0x5EED_0F_0BAD;
+    let seed = 0x005E_ED0F_0BAD;
     let mut rng = SplitMix64::new(seed);
     let node = CellNode::create(&name, "rogue").unwrap();
     let mut table = Table(Vec::new());

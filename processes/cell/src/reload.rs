@@ -41,7 +41,8 @@ pub fn run(args: &ProcessArgs) -> anyhow::Result<ExitCode> {
     };
     let mut running: Vec<&str> = before.as_slice().iter().map(|p| p.name.as_str()).collect();
     let mut described: Vec<&str> = loaded.config.enabled_processes().map(|p| p.name.as_str()).collect();
-    (running.sort_unstable(), described.sort_unstable());
+    running.sort_unstable();
+    described.sort_unstable();
     anyhow::ensure!(
         running == described,
         "not reloaded: {} describes the processes [{}], the cell runs [{}]; a changed process graph needs cell down, cell up",

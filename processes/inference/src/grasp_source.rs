@@ -9,6 +9,8 @@ use cell_config::{GraspPolicy, LoadedConfig, PointCloudApproach};
 use grasp_detection::{Approach, CameraFrame, DepthWindow, DetectorOptions, GraspDetector, NoPointCloudGrasp, PointCloudGrasp, PointCloudOptions, WorldCandidate};
 use grasp_inference::{CropRect, PipelineOptions, Runtime, SessionOptions};
 
+// One per process, made once: the size difference between the variants costs nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum GraspSource {
     Model(GraspDetector),
     PointCloud(PointCloudGrasp),
