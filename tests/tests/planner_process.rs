@@ -181,8 +181,12 @@ fn the_shipped_cell_executes_a_grasp_the_model_detected() {
 }
 
 /// The shipped description with inference off (the replay camera stays on), in `dir`.
+/// The shipped cell without the model; a test of the planner, so VM stalls of the
+/// torque loops are tolerated (as in the other cells of this file).
 fn without_inference(dir: &Path) -> PathBuf {
-    cell_system_tests::shipped_config(dir, |text| text.replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n"))
+    cell_system_tests::shipped_config(dir, |text| {
+        cell_system_tests::tolerate_vm_stalls(text).replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n")
+    })
 }
 
 #[test]
