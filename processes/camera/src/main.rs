@@ -48,9 +48,9 @@ fn run(args: Args) -> anyhow::Result<()> {
         &format!("camera frames: {} samples of {} bytes", frame_qos.samples_per_publisher(), layout.payload_len()),
     ) {
         let _ = health.event(HealthEvent::Error, &counters, &e.to_string());
-        // The sample lives in this process's segment: give the supervisor a few of
-        // its ticks to take it before the exit unmaps it.
-        std::thread::sleep(config.supervisor.tick() * 4);
+        // The sample lives in this process's segment: give the supervisor time to
+        // take it (a loaded machine delays its ticks) before the exit unmaps it.
+        std::thread::sleep((config.supervisor.tick() * 4).max(Duration::from_secs(1)));
         return Err(e.into());
     }
     health.event(HealthEvent::Started, &counters, "")?;
