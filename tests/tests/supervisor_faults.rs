@@ -21,12 +21,22 @@ fn assert_no_dead_nodes(cell: &str) {
     let iox2 = std::env::var_os("HOME").map(|h| std::path::Path::new(&h).join(".cargo/bin/iox2")).filter(|p| p.is_file());
     match iox2.or_else(|| which("iox2")) {
         Some(iox2) => {
-            let out = Command::new(iox2).args(["node", "--format", "JSON", "list"]).output().expect("iox2 node list");
-            let list: serde_json::Value = serde_json::from_slice(&out.stdout).expect("iox2 JSON output");
-            let ours: Vec<_> = list["details"].as_array().unwrap().iter().filter(|n| n["name"].as_str().is_some_and(|s| s.starts_with(&format!("{cell}/")))).collect();
-            let dead: Vec<_> = ours.iter().filter(|n| n["state"] != "Alive").collect();
-            assert!(dead.is_empty(), "iox2 node list shows nodes that are not alive: {dead:?}");
-            assert!(ours.iter().any(|n| n["name"] == format!("{cell}/camera").as_str()), "iox2 node list lacks the cell's nodes: {list}");
+            // The listing is a snapshot from another process: a node being created (a
+            // process between its restart and its ports) may be missing from one, so
+            // the cell's camera node is looked for a few times before it counts as gone.
+            let start = std::time::Instant::now();
+            loop {
+                let out = Command::new(&iox2).args(["node", "--format", "JSON", "list"]).output().expect("iox2 node list");
+                let list: serde_json::Value = serde_json::from_slice(&out.stdout).expect("iox2 JSON output");
+                let ours: Vec<_> = list["details"].as_array().unwrap().iter().filter(|n| n["name"].as_str().is_some_and(|s| s.starts_with(&format!("{cell}/")))).collect();
+                let dead: Vec<_> = ours.iter().filter(|n| n["state"] != "Alive").collect();
+                assert!(dead.is_empty(), "iox2 node list shows nodes that are not alive: {dead:?}");
+                if ours.iter().any(|n| n["name"] == format!("{cell}/camera").as_str()) {
+                    break;
+                }
+                assert!(start.elapsed() < Duration::from_secs(3), "iox2 node list lacks the cell's nodes: {list}");
+                std::thread::sleep(Duration::from_millis(100));
+            }
         }
         None if std::env::var_os("CI").is_some() => panic!("iox2 (crate iceoryx2-cli) is not installed; .ci/run installs it"),
         None => eprintln!("note: iox2 not installed; checked dead nodes through the iceoryx2 API only"),
