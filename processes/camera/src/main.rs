@@ -47,10 +47,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         frame_qos.shared_memory_bytes(layout.payload_len()) as u64,
         &format!("camera frames: {} samples of {} bytes", frame_qos.samples_per_publisher(), layout.payload_len()),
     ) {
-        let _ = health.event(HealthEvent::Error, &counters, &e.to_string());
-        // The sample lives in this process's segment: give the supervisor time to
-        // take it (a loaded machine delays its ticks) before the exit unmaps it.
-        std::thread::sleep((config.supervisor.tick() * 4).max(Duration::from_secs(1)));
+        health.last_words(&counters, &e.to_string());
         return Err(e.into());
     }
     health.event(HealthEvent::Started, &counters, "")?;

@@ -33,11 +33,7 @@ impl Heartbeat {
                     let _ = opened.send(Ok(()));
                     beat(&mut health, period, frame_timeout, &progress, &flag);
                     if let Some(failure) = progress.take_failure() {
-                        let _ = health.event(HealthEvent::Error, &progress.counters(), &failure);
-                        // The sample lives in this process's segment: give the
-                        // supervisor time to take it (a loaded machine delays its
-                        // ticks) before the exit unmaps it.
-                        std::thread::sleep((period * 2).max(Duration::from_secs(1)));
+                        health.last_words(&progress.counters(), &failure);
                     }
                     let _ = health.event(HealthEvent::Stopping, &progress.counters(), "");
                 }

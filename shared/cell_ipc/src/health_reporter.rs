@@ -42,6 +42,16 @@ impl HealthReporter {
         self.send(event, counters, detail)
     }
 
+    /// The reason a process is about to exit on, as an Error event the supervisor
+    /// keeps in its status; then a second's wait, because the sample lives in this
+    /// process's segment and the exit unmaps it (a loaded machine delays the
+    /// supervisor's ticks).
+    pub fn last_words(&mut self, counters: &HealthCounters, reason: &str) {
+        if self.send(HealthEvent::Error, counters, reason).is_ok() {
+            std::thread::sleep(std::time::Duration::from_secs(1));
+        }
+    }
+
     fn send(&mut self, event: HealthEvent, c: &HealthCounters, detail: &str) -> Result<(), IpcError> {
         let now = clock::monotonic_ns();
         let mut message = HealthMessage::new(MessageHeader::new(self.sequence, now), &self.process, self.pid, event);

@@ -88,6 +88,8 @@ pub struct PointCloudDetection<'a> {
 #[derive(Clone, Copy, Debug)]
 struct EdgePoint {
     cell: usize,
+    /// Its neighbourhood's estimate, computed once for the edge test and the pose.
+    surface: Surface,
     band: i64,
     camera_distance: f64,
 }
@@ -178,7 +180,7 @@ impl PointCloudGrasp {
             let Some(surface) = self.surface_at(cell, gw, gh) else { continue };
             if surface.variation >= o.edge_variation || self.on_silhouette(cell, gw, gh, largest) {
                 lowest = lowest.min(self.world[cell].z);
-                self.edges.push(EdgePoint { cell, band: 0, camera_distance: (self.world[cell] - camera).norm() });
+                self.edges.push(EdgePoint { cell, surface, band: 0, camera_distance: (self.world[cell] - camera).norm() });
             }
         }
         if self.edges.is_empty() {
@@ -196,13 +198,12 @@ impl PointCloudGrasp {
             if self.candidates.len() == o.max_candidates {
                 break;
             }
-            let cell = self.edges[k].cell;
+            let EdgePoint { cell, surface, .. } = self.edges[k];
             let p = self.world[cell];
             let separated = self.candidates.iter().all(|c| (Point3::from(c.world_from_grasp.translation.vector) - p).norm() >= o.min_separation_m);
             if !separated {
                 continue;
             }
-            let Some(surface) = self.surface_at(cell, gw, gh) else { continue };
             let Some(world_from_grasp) = grasp_pose(p, &surface, camera, o.approach) else { continue };
             let camera_from_grasp = frame.world_from_camera.inverse() * world_from_grasp;
             let (roll, pitch, yaw) = camera_from_grasp.rotation.euler_angles();
@@ -319,6 +320,7 @@ impl PointCloudGrasp {
     }
 }
 
+#[derive(Clone, Copy, Debug)]
 struct Surface {
     mean: Point3<f64>,
     /// Unit, sign arbitrary.
