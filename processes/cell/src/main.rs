@@ -189,14 +189,9 @@ enum Command {
     /// The benchmark set (frame hand-off, torque loop, detection, IK, planning): one
     /// line per bench, the whole report as JSON with --json (runs `cell_bench`).
     Bench {
-        /// Each bench briefly: checks they run, figures not representative.
-        #[arg(long)]
-        quick: bool,
-        #[arg(long)]
-        json: bool,
-        /// Also write the JSON report here.
-        #[arg(long)]
-        out: Option<PathBuf>,
+        /// `cell_bench`'s own arguments: [--quick] [--json] [--out FILE].
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
     },
     /// ICRA 2024 dataset tools.
     Dataset {
@@ -238,15 +233,10 @@ enum ArmCommand {
 }
 
 /// `cell bench`: the `cell_bench` binary built beside this one (crate cell_benches).
-fn run_bench(quick: bool, json: bool, out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+fn run_bench(args: &[String]) -> anyhow::Result<ExitCode> {
     let exe = std::env::current_exe()?.with_file_name("cell_bench");
     anyhow::ensure!(exe.is_file(), "{} not found: build the benches too (cargo build --bins)", exe.display());
-    let mut command = std::process::Command::new(&exe);
-    command.args(quick.then_some("--quick")).args(json.then_some("--json"));
-    if let Some(out) = out {
-        command.arg("--out").arg(out);
-    }
-    let status = command.status().map_err(|e| anyhow::anyhow!("{}: {e}", exe.display()))?;
+    let status = std::process::Command::new(&exe).args(args).status().map_err(|e| anyhow::anyhow!("{}: {e}", exe.display()))?;
     Ok(if status.success() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
@@ -377,7 +367,7 @@ fn main() -> ExitCode {
         }
         Command::Runs { command: RunsCommand::List { runs_dir, json } } => runs::list(&runs_dir, json),
         Command::Runs { command: RunsCommand::Show { run_dir, json } } => runs::show(&run_dir, json),
-        Command::Bench { quick, json, out } => run_bench(quick, json, out),
+        Command::Bench { args } => run_bench(&args),
         Command::Dataset { command: DatasetCommand::Inspect { sample_dir, json } } => dataset::inspect(&sample_dir, json),
         Command::Dataset { command: DatasetCommand::Check { root, json } } => dataset::check(&root, json),
     };
