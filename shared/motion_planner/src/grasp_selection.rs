@@ -22,6 +22,8 @@ use crate::{plan_through, MotionPlan, PlanError};
 /// What Algorithm 1 moves the arm to for one candidate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GraspGoal {
+    /// The arm that grasps.
+    pub arm: ArmId,
     /// The grasp TCP pose in the world, already moved `grasp_depth_m` deeper.
     pub world_from_tcp: Isometry3<f64>,
     pub q_grasp: Joints,
@@ -138,7 +140,19 @@ pub fn evaluate_candidate(
     world_from_grasp: &Isometry3<f64>,
     q_actual: &Joints,
 ) -> Result<GraspGoal, CandidateRejection> {
-    let arm = ArmId::Right;
+    evaluate_grasp(world, settings, ArmId::Right, &settings.q_desired, world_from_grasp, q_actual)
+}
+
+/// [`evaluate_candidate`] for either arm, with the IK solution closest to `desired`
+/// (steps i-ii grasp with both arms: the left arm's posture is its own).
+pub fn evaluate_grasp(
+    world: &CollisionWorld,
+    settings: &PlannerConfig,
+    arm: ArmId,
+    desired: &Joints,
+    world_from_grasp: &Isometry3<f64>,
+    q_actual: &Joints,
+) -> Result<GraspGoal, CandidateRejection> {
     let world_from_tcp = world_from_grasp * rotation_about_z(-std::f64::consts::FRAC_PI_2) * along_z(settings.grasp_depth_m);
     if !world_from_tcp.translation.vector.iter().all(|v| v.is_finite()) {
         return Err(CandidateRejection::NotFinite);
@@ -149,7 +163,7 @@ pub fn evaluate_candidate(
     if distance_m > settings.reach_m {
         return Err(CandidateRejection::OutOfReach { distance_m, reach_m: settings.reach_m });
     }
-    let q_grasp = closest_free_ik(world, arm, &base_from_tcp, settings, q_actual, &settings.q_desired, ClothContact::HandAllowed)
+    let q_grasp = closest_free_ik(world, arm, &base_from_tcp, settings, q_actual, desired, ClothContact::HandAllowed)
         .map_err(|c| c.map_or(CandidateRejection::NoIk, CandidateRejection::GraspInCollision))?;
     let mut approach = Vec::with_capacity(settings.approach_offsets_m.len());
     // Nearest first, each closest to the one before: the arm slides in without
@@ -166,7 +180,7 @@ pub fn evaluate_candidate(
         previous = q;
     }
     approach.reverse();
-    Ok(GraspGoal { world_from_tcp, q_grasp, approach })
+    Ok(GraspGoal { arm, world_from_tcp, q_grasp, approach })
 }
 
 /// The motion to a grasp goal: RRT-Connect to the farthest approach pose, then
@@ -182,14 +196,14 @@ pub fn plan_grasp(
     deadline: Option<Instant>,
 ) -> Result<MotionPlan, PlanError> {
     let Some(((_, first), rest)) = goal.approach.split_first() else {
-        return plan_through(world, ArmId::Right, q_actual, &goal.q_grasp, &[], settings, deadline);
+        return plan_through(world, goal.arm, q_actual, &goal.q_grasp, &[], settings, deadline);
     };
     let mut legs: Vec<(Joints, ClothContact)> = Vec::new();
     if let Some((_, q)) = rest.iter().rev().find(|(offset, _)| *offset >= settings.hand_in_cloth_m) {
         legs.push((*q, ClothContact::Forbidden));
     }
     legs.push((goal.q_grasp, ClothContact::HandAllowed));
-    plan_through(world, ArmId::Right, q_actual, first, &legs, settings, deadline)
+    plan_through(world, goal.arm, q_actual, first, &legs, settings, deadline)
 }
 
 /// `world` with the planner's clearance margin added to the padding: the world the

@@ -14,11 +14,11 @@
 //! the planner moves only the grasping arm.
 
 use cell_config::{HoldingConfig, PlannerConfig};
-use cell_contract::{arm_faults, commander_flags, ArmId, ArmMode, ArmState, GraspCandidates, HoldingMoveState, HoldingMoveStatus, HoldingPose, TrajectoryPoint};
+use cell_contract::{arm_faults, commander_flags, ArmId, ArmState, GraspCandidates, HoldingMoveState, HoldingMoveStatus, HoldingPose, TrajectoryPoint};
 use collision_world::CollisionWorld;
 
 use crate::grasp_selection::select_grasp;
-use crate::holding_move::TAKE_OVER_NS;
+use crate::trajectory_execution::{Execution, TrajectoryExecution};
 use crate::holding_sequence::{HoldingAction, HoldingSequence};
 
 /// What the process must do after an event.
@@ -69,10 +69,8 @@ pub struct GraspTask {
     /// loop rejects a trajectory (a cell still starting, a supervisor gone).
     supervisor_heard: bool,
     reported_no_supervisor: bool,
-    /// When the grasp trajectory was published, and whether the torque loop has
-    /// reported it as its active one since: a rejected trajectory never completes.
-    grasp_sent_ns: u64,
-    grasp_taken: bool,
+    /// The grasp trajectory as its torque loop reports it: a rejected one never completes.
+    grasp_execution: Option<TrajectoryExecution>,
 }
 
 impl GraspTask {
@@ -87,8 +85,7 @@ impl GraspTask {
             reported_faults: [0; 2],
             supervisor_heard: false,
             reported_no_supervisor: false,
-            grasp_sent_ns: 0,
-            grasp_taken: false,
+            grasp_execution: None,
         }
     }
 
@@ -161,7 +158,7 @@ impl GraspTask {
                 });
                 out.push(TaskOutput::Trajectory { id, points: plan.points });
                 self.state = TaskState::ExecutingGrasp { candidate: index, id };
-                (self.grasp_sent_ns, self.grasp_taken) = (now_ns, false);
+                self.grasp_execution = Some(TrajectoryExecution::new(id, now_ns));
             }
             HoldingAction::MoveHoldingArm { step: next, .. } => {
                 out.push(TaskOutput::Report {
@@ -218,19 +215,16 @@ impl GraspTask {
                     self.finish(Err(message), &mut out);
                 }
             }
-            TaskState::ExecutingGrasp { candidate, id } => {
-                if right.fault_flags != 0 {
-                    let faults: Vec<_> = arm_faults::names(right.fault_flags).collect();
-                    self.finish(Err(format!("the grasping arm faulted: {}", faults.join(", "))), &mut out);
-                } else if right.completed_trajectory_id == id {
-                    self.finish(Ok(candidate), &mut out);
-                } else if right.trajectory_id == id {
-                    self.grasp_taken = true;
-                } else if self.grasp_taken {
-                    let mode = right.mode().map_or("unknown", ArmMode::name);
-                    self.finish(Err(format!("the grasping arm stopped before the end of the grasp (now {mode})")), &mut out);
-                } else if now_ns.saturating_sub(self.grasp_sent_ns) > TAKE_OVER_NS {
-                    self.finish(Err("the grasping arm's torque loop did not start the grasp trajectory (see its health warnings)".into()), &mut out);
+            TaskState::ExecutingGrasp { candidate, .. } => {
+                let Some(execution) = self.grasp_execution.as_mut() else { return out };
+                match execution.on_state(right, now_ns) {
+                    Execution::Running => {}
+                    Execution::Completed => self.finish(Ok(candidate), &mut out),
+                    Execution::Faulted(faults) => self.finish(Err(format!("the grasping arm faulted: {}", faults.join(", "))), &mut out),
+                    Execution::Stopped { mode } => self.finish(Err(format!("the grasping arm stopped before the end of the grasp (now {mode})")), &mut out),
+                    Execution::NotStarted => {
+                        self.finish(Err("the grasping arm's torque loop did not start the grasp trajectory (see its health warnings)".into()), &mut out)
+                    }
                 }
             }
             _ => {}

@@ -11,17 +11,16 @@
 use std::time::{Duration, Instant};
 
 use cell_config::{HoldingConfig, PlannerConfig};
-use cell_contract::{arm_faults, ArmId, ArmMode, ArmState, HoldingMoveState, HoldingPose, TrajectoryPoint};
+use cell_contract::{arm_faults, ArmId, ArmState, HoldingMoveState, HoldingPose, TrajectoryPoint};
 use collision_world::{ClothObstacle, CollisionWorld};
 use fr3_model::Joints;
 
 use crate::plan_through;
+use crate::trajectory_execution::{Execution, TrajectoryExecution};
 
 /// How often the status of a running move is re-sent, so the planner can tell a
 /// silent supervisor from a long move.
 pub const STATUS_RESEND_NS: u64 = 100_000_000;
-/// The torque loop must start the move within this long of its publication.
-pub const TAKE_OVER_NS: u64 = 1_000_000_000;
 /// A running move fails when the holding arm's newest state is older than this (its
 /// torque loop publishes at 1 kHz).
 pub const STATE_MAX_AGE_NS: u64 = 100_000_000;
@@ -42,9 +41,7 @@ struct ActiveMove {
     request_id: u64,
     pose: HoldingPose,
     duration_s: f64,
-    sent_ns: u64,
-    /// The torque loop has reported the move as its active trajectory.
-    taken: bool,
+    execution: TrajectoryExecution,
     last_status_ns: u64,
 }
 
@@ -107,7 +104,7 @@ impl HoldingArmMover {
         let deadline = Instant::now() + Duration::from_millis(self.settings.selection_budget_ms);
         match plan_through(&w, ArmId::Left, &from, &target, &[], &self.settings, Some(deadline)) {
             Ok(plan) => {
-                let active = ActiveMove { request_id, pose, duration_s: plan.duration_s, sent_ns: now_ns, taken: false, last_status_ns: now_ns };
+                let active = ActiveMove { request_id, pose, duration_s: plan.duration_s, execution: TrajectoryExecution::new(request_id, now_ns), last_status_ns: now_ns };
                 self.active = Some(active);
                 vec![MoverOutput::Trajectory { id: request_id, points: plan.points }, status(&active, HoldingMoveState::Moving, "")]
             }
@@ -124,22 +121,15 @@ impl HoldingArmMover {
             let detail = format!("no state from the holding arm's torque loop for {} ms", left.header.age_ns(now_ns) / 1_000_000);
             return self.finish(vec![status(&active, HoldingMoveState::Failed, &detail)]);
         }
-        if left.fault_flags != 0 {
-            let faults: Vec<_> = arm_faults::names(left.fault_flags).collect();
-            let detail = format!("the holding arm faulted moving to {}: {}", active.pose.name(), faults.join(", "));
-            return self.finish(vec![status(&active, HoldingMoveState::Failed, &detail)]);
-        }
-        if left.completed_trajectory_id == active.request_id {
-            return self.finish(vec![status(&active, HoldingMoveState::Reached, "")]);
-        }
-        if left.trajectory_id == active.request_id {
-            active.taken = true;
-        } else if active.taken {
-            let mode = left.mode().map_or("unknown", ArmMode::name);
-            let detail = format!("the holding arm stopped before reaching {} (now {mode})", active.pose.name());
-            return self.finish(vec![status(&active, HoldingMoveState::Failed, &detail)]);
-        } else if now_ns.saturating_sub(active.sent_ns) > TAKE_OVER_NS {
-            let detail = format!("the holding arm's torque loop did not start the move to {} (see its health warnings)", active.pose.name());
+        let pose = active.pose.name();
+        let failed = match active.execution.on_state(left, now_ns) {
+            Execution::Running => None,
+            Execution::Completed => return self.finish(vec![status(&active, HoldingMoveState::Reached, "")]),
+            Execution::Faulted(faults) => Some(format!("the holding arm faulted moving to {pose}: {}", faults.join(", "))),
+            Execution::Stopped { mode } => Some(format!("the holding arm stopped before reaching {pose} (now {mode})")),
+            Execution::NotStarted => Some(format!("the holding arm's torque loop did not start the move to {pose} (see its health warnings)")),
+        };
+        if let Some(detail) = failed {
             return self.finish(vec![status(&active, HoldingMoveState::Failed, &detail)]);
         }
         let mut out = Vec::new();

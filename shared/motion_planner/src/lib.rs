@@ -13,6 +13,7 @@
 //!   `q_default`, `q_near`, `q_far`;
 //! * [`holding_move`]: the supervisor's side of those retries: it moves the
 //!   holding arm when the planner asks;
+//! * [`trajectory_execution`]: one published trajectory as its torque loop reports it;
 //! * [`grasp_task`]: all of it as the event-driven state machine the planner
 //!   process runs;
 //! * [`benchmark_scene`]: the fixed scene the tests, benchmarks and the OMPL
@@ -29,12 +30,14 @@ pub mod motion_plan;
 pub mod rrt_connect;
 pub mod shortcut;
 pub mod time_parameterization;
+pub mod trajectory_execution;
 pub mod trial_attempt;
 
 pub use grasp_task::{GraspTask, TaskOutput, TaskState};
 pub use grasp_selection::{select_grasp, CandidateRejection, CandidateVerdict, GraspGoal, GraspSelection};
 pub use holding_sequence::{run_algorithm1, GraspAttempt, GraspFailure, HoldingAction, HoldingSequence};
 pub use holding_move::{HoldingArmMover, MoverOutput};
+pub use trajectory_execution::{Execution, TrajectoryExecution};
 pub use trial_attempt::{ChosenGrasp, TrialAttempt};
 pub use motion_check::MotionChecker;
 pub use motion_plan::{plan_motion, plan_through, MotionPlan, PlanError};

@@ -191,7 +191,7 @@ fn candidates_wait_until_the_grasping_arm_hears_the_supervisor() {
 
 #[test]
 fn a_grasp_the_torque_loop_never_starts_or_stops_early_ends_the_attempt() {
-    use motion_planner::holding_move::TAKE_OVER_NS;
+    use motion_planner::trajectory_execution::TAKE_OVER_NS;
     let cfg = config();
     let left = state(cfg.holding.q_default, 0, 0);
     // Rejected: never reported as the active trajectory.

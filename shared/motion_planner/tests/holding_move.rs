@@ -5,7 +5,8 @@ use cell_contract::{arm_faults, ArmId, ArmMode, ArmState, HoldingMoveState, Hold
 use collision_world::{ClothContact, CollisionWorld};
 use fr3_model::limits::DQ_MAX;
 use motion_planner::benchmark_scene::{scene_world, Q_BEHIND_SHEET};
-use motion_planner::holding_move::{STATE_MAX_AGE_NS, STATUS_RESEND_NS, TAKE_OVER_NS};
+use motion_planner::holding_move::{STATE_MAX_AGE_NS, STATUS_RESEND_NS};
+use motion_planner::trajectory_execution::TAKE_OVER_NS;
 use motion_planner::{HoldingArmMover, MoverOutput};
 
 fn config() -> CellConfig {
