@@ -35,7 +35,7 @@ pub use error::{ConfigError, ConfigErrors, ErrorKind};
 pub use fr3::{fr3_within_limits, FR3_Q_LOWER, FR3_Q_UPPER};
 pub use schema::{
     ArmBackend, ArmConfig, ArmsConfig, CameraConfig, CameraSource, CellConfig, CellSection,
-    ClothConfig, FrameQos, HealthQos, HoldingConfig, InferenceConfig, GraspPolicy, PointCloudApproach, PointCloudPolicyConfig, Intrinsics, Pose, ProcessConfig, QosConfig,
+    ClothConfig, SceneConfig, PickConfig, FrameQos, HealthQos, HoldingConfig, InferenceConfig, GraspPolicy, PointCloudApproach, PointCloudPolicyConfig, Intrinsics, Pose, ProcessConfig, QosConfig,
     RealtimeConfig, ReplayConfig, SimConfig, StretchConfig, SupervisorConfig, TorqueLoopConfig,
     BoxObstacle, ClothObstacleConfig, PlannerConfig, TrialConfig, WorldConfig,
 };

@@ -255,13 +255,13 @@ mod tests {
         assert_eq!(d.kind, ErrorKind::MissingKey);
         assert_eq!(d.key, "camera.intrinsics.fy");
         let d = describe(
-            "unknown variant `zed`, expected `replay`",
+            "unknown variant `zed`, expected `replay` or `sim`",
             "camera.source",
             "\"zed\"",
         );
         assert_eq!(
             d.message,
-            "camera.source = \"zed\": expected one of: \"replay\""
+            "camera.source = \"zed\": expected one of: \"replay\", \"sim\""
         );
         assert_eq!(d.placeholder.as_deref(), Some("\"replay\""));
     }

@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Display;
 
 use crate::fr3::{FR3_Q_LOWER, FR3_Q_UPPER};
-use crate::schema::{ArmBackend, ArmConfig, CellConfig, Pose, ProcessConfig};
+use crate::schema::{ArmBackend, ArmConfig, CameraSource, CellConfig, Pose, ProcessConfig};
 use crate::services::{is_known_service, FRAME_SERVICE, HEALTH_SERVICE, KNOWN_SERVICES};
 
 /// Services provided by the supervisor side of the cell itself, so that a `[[process]]`
@@ -553,6 +553,24 @@ fn sim(c: &mut Checker, cfg: &CellConfig) {
         "N/m",
     );
     c.range_f("sim.cloth.thickness_m", cl.thickness_m, 0.0, 0.08, "metres");
+    let sc = &s.scene;
+    c.range_each("sim.scene.cloth_size_m", &sc.cloth_size_m, 0.1, 1.5, "metres");
+    c.range_i("sim.scene.particles", sc.particles, 8, 200, "particles along the longer side");
+    for j in 0..2 {
+        min_below_max(c, "sim.scene.pile", sc.pile_min_m[j], sc.pile_max_m[j], j);
+    }
+    let [low, high] = sc.pile_height_m;
+    if !(low.is_finite() && high.is_finite() && 0.02 <= low && low <= high && high <= 0.5) {
+        c.push("sim.scene.pile_height_m", format!("sim.scene.pile_height_m = [{low}, {high}]: expected 0.02 <= min <= max <= 0.5 (metres)"));
+    }
+    c.range_f("sim.scene.grasp_radius_m", sc.grasp_radius_m, 0.005, 0.1, "metres");
+}
+
+/// `{prefix}_min_m[j] < {prefix}_max_m[j]`, both within 10 m of the origin.
+fn min_below_max(c: &mut Checker, prefix: &str, lo: f64, hi: f64, j: usize) {
+    if !(lo.is_finite() && hi.is_finite() && lo < hi && lo.abs() <= 10.0 && hi.abs() <= 10.0) {
+        c.push(format!("{prefix}_max_m[{j}]"), format!("{prefix}_min_m[{j}] = {lo}, {prefix}_max_m[{j}] = {hi}: expected min < max, each in -10..=10 (metres)"));
+    }
 }
 
 fn processes(c: &mut Checker, cfg: &CellConfig) {
@@ -762,13 +780,7 @@ fn world(c: &mut Checker, cfg: &CellConfig) {
         c.push("world.cloth.depth_range_m", format!("world.cloth.depth_range_m = [{near}, {far}]: expected 0 < near < far <= 20 (metres)"));
     }
     for j in 0..3 {
-        let (lo, hi) = (cl.region_min_m[j], cl.region_max_m[j]);
-        if !(lo.is_finite() && hi.is_finite() && lo < hi && lo.abs() <= 10.0 && hi.abs() <= 10.0) {
-            c.push(
-                format!("world.cloth.region_max_m[{j}]"),
-                format!("world.cloth.region_min_m[{j}] = {lo}, region_max_m[{j}] = {hi}: expected min < max, each in -10..=10 (metres)"),
-            );
-        }
+        min_below_max(c, "world.cloth.region", cl.region_min_m[j], cl.region_max_m[j], j);
     }
     c.range_i("world.cloth.pixel_stride", cl.pixel_stride, 1, 32, "pixels");
 }
@@ -811,12 +823,42 @@ fn trial(c: &mut Checker, cfg: &CellConfig) {
     let t = &cfg.trial;
     for (key, v) in [
         ("trial.setup_timeout_ms", t.setup_timeout_ms),
+        ("trial.pick_timeout_ms", t.pick_timeout_ms),
+        ("trial.regrasp_timeout_ms", t.regrasp_timeout_ms),
         ("trial.grasp_timeout_ms", t.grasp_timeout_ms),
         ("trial.close_gripper_timeout_ms", t.close_gripper_timeout_ms),
         ("trial.stretch_timeout_ms", t.stretch_timeout_ms),
         ("trial.capture_timeout_ms", t.capture_timeout_ms),
     ] {
         c.range_i(key, v, 100, 600_000, "milliseconds");
+    }
+    let p = &t.pick;
+    for j in 0..3 {
+        min_below_max(c, "trial.pick.table_region", p.table_region_min_m[j], p.table_region_max_m[j], j);
+    }
+    c.range_f("trial.pick.min_height_m", p.min_height_m, 0.002, 0.1, "metres");
+    fr3_joints(c, "trial.pick.q_lift_right", &p.q_lift_right);
+    c.range_f("trial.pick.hanging_radius_m", p.hanging_radius_m, 0.05, 1.0, "metres");
+    c.range_i("trial.pick.pixel_stride", p.pixel_stride, 1, 16, "pixels");
+    if p.enabled && cfg.camera.source != CameraSource::Sim {
+        c.push(
+            "trial.pick.enabled",
+            format!("trial.pick.enabled = true needs a camera that sees the table: camera.source = \"sim\" (it is {:?}); or set trial.pick.enabled = false", cfg.camera.source),
+        );
+    }
+    if cfg.camera.source == CameraSource::Sim {
+        let sc = &cfg.sim.scene;
+        for j in 0..2 {
+            if sc.pile_min_m[j] < p.table_region_min_m[j] || sc.pile_max_m[j] > p.table_region_max_m[j] {
+                c.push(
+                    format!("sim.scene.pile_max_m[{j}]"),
+                    format!(
+                        "sim.scene.pile_min_m[{j}]..pile_max_m[{j}] = {}..{} lies outside trial.pick.table_region_min_m[{j}]..table_region_max_m[{j}] = {}..{}: the simulated cloth must lie where step i looks for it",
+                        sc.pile_min_m[j], sc.pile_max_m[j], p.table_region_min_m[j], p.table_region_max_m[j]
+                    ),
+                );
+            }
+        }
     }
 }
 

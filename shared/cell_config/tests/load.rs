@@ -24,7 +24,8 @@ fn shipped_file_loads_and_validates() {
     let loaded = load_file(&shipped_path()).unwrap_or_else(|e| panic!("{e}"));
     let c = &loaded.config;
     assert_eq!(c.cell.name, "cell");
-    assert_eq!(c.camera.source, cell_config::CameraSource::Replay);
+    assert_eq!(c.camera.source, cell_config::CameraSource::Sim);
+    assert!(c.trial.pick.enabled);
     assert_eq!(c.camera.rate_hz, 15.0);
     assert_eq!((c.camera.width, c.camera.height), (2208, 1242));
     assert!(c.camera.replay.looping);
@@ -207,12 +208,12 @@ fn wrong_type_inside_an_array_and_wrong_length() {
 
 #[test]
 fn unknown_camera_source() {
-    let text = edited("source = \"replay\"", "source = \"zed2i\"");
+    let text = edited("\nsource = \"sim\"", "\nsource = \"zed2i\"");
     let e = only_error(&text);
     assert_eq!(e.key, "camera.source");
     assert_eq!(e.line, Some(line_of(&text, "source = \"zed2i\"")));
     assert!(
-        e.message.contains("expected one of: \"replay\""),
+        e.message.contains("expected one of: \"replay\", \"sim\""),
         "{}",
         e.message
     );
@@ -355,7 +356,7 @@ fn subscriber_without_publisher() {
     assert_eq!(errs.len(), 2, "{errs}");
 
     // Disabling the camera has the same effect.
-    let text = edited("enabled = true", "enabled = false");
+    let text = edited("enabled = true\ncpu_affinity", "enabled = false\ncpu_affinity");
     let errs = errors_of(&text);
     assert_eq!(errs.len(), 2, "{errs}");
     error_for(&errs, "process[1].subscribes[0]");
@@ -364,7 +365,7 @@ fn subscriber_without_publisher() {
 #[test]
 fn no_enabled_process() {
     let text =
-        edited("enabled = true\n", "").replace("\nbinary = ", "\nenabled = false\nbinary = ");
+        edited("enabled = true\ncpu_affinity", "cpu_affinity").replace("\nbinary = ", "\nenabled = false\nbinary = ");
     assert_eq!(text.matches("enabled = false").count(), 5);
     let e = only_error(&text);
     assert_eq!(e.key, "process");

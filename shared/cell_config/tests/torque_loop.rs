@@ -670,10 +670,11 @@ fn unknown_or_unpublished_subscriptions_still_fail() {
         "name = \"torque_loop_right\"\nenabled = false",
     );
     let errs = errors_of(&text);
-    // The planner reads the right arm's state as well.
-    assert_eq!(errs.len(), 2, "{errs}");
+    // The planner and the camera (following the cloth in simulation) read the right arm's state as well.
+    assert_eq!(errs.len(), 3, "{errs}");
     assert!(error_for(&errs, "process[3].subscribes[3]").message.contains("`arm/right/state`"));
     assert!(error_for(&errs, "process[2].subscribes[3]").message.contains("process `planner`"));
+    assert!(error_for(&errs, "process[0].subscribes[1]").message.contains("process `camera`"));
 }
 
 #[test]

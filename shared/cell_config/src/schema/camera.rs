@@ -20,12 +20,17 @@ pub struct CameraConfig {
     pub pose_in_world: Pose,
 }
 
-/// Where frames come from. Only `replay` exists for now; `zed2i` comes with the live driver.
+/// Where frames come from; `zed2i` comes with the live driver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CameraSource {
     /// Replays recorded samples from a data set directory.
     Replay,
+    /// The simulated cell: renders the simulated cloth (`[sim.scene]`) on the table
+    /// and hanging from the right gripper (steps i-ii), then, once the cloth hangs
+    /// from the left gripper alone, replays `[camera.replay]` (step iii on real
+    /// images, as the ICRA 2024 samples begin there).
+    Sim,
 }
 
 /// `[camera.replay]`: settings of the replay source.

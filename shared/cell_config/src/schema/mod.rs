@@ -23,11 +23,11 @@ pub use inference::{GraspPolicy, InferenceConfig, PointCloudApproach, PointCloud
 pub use pose::Pose;
 pub use process::ProcessConfig;
 pub use qos::{FrameQos, HealthQos, QosConfig};
-pub use sim::{ClothConfig, SimConfig};
+pub use sim::{ClothConfig, SceneConfig, SimConfig};
 pub use supervisor::SupervisorConfig;
 pub use torque_loop::{RealtimeConfig, StretchConfig, TorqueLoopConfig};
 pub use planner::PlannerConfig;
-pub use trial::TrialConfig;
+pub use trial::{PickConfig, TrialConfig};
 pub use world::{BoxObstacle, ClothObstacleConfig, WorldConfig};
 
 use serde::{Deserialize, Serialize};

@@ -16,6 +16,7 @@ pub struct SimConfig {
     /// simulated arm faults with communication_constraints_violation (libfranka: 20).
     pub max_consecutive_lost: u32,
     pub cloth: ClothConfig,
+    pub scene: SceneConfig,
 }
 
 /// `[sim.cloth]`: the simulated cloth held between the two grippers.
@@ -28,4 +29,22 @@ pub struct ClothConfig {
     pub stiffness_n_m: f64,
     /// Metres, 0..=0.08: the width the simulated gripper closes on when it grasps.
     pub thickness_m: f64,
+}
+
+/// `[sim.scene]`: the simulated cloth as the simulated camera (`camera.source =
+/// "sim"`) sees it: a crumpled pile on the table, then hanging from a gripper.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    /// Metres, each 0.1..=1.5: the cloth's side lengths.
+    pub cloth_size_m: [f64; 2],
+    /// Particles along the longer side, 8..=200.
+    pub particles: u32,
+    /// Metres: the pile's footprint on the table (x, y), min < max.
+    pub pile_min_m: [f64; 2],
+    pub pile_max_m: [f64; 2],
+    /// Metres, 0.02..=0.5, min <= max: height of the pile's top above the table.
+    pub pile_height_m: [f64; 2],
+    /// Metres, 0.005..=0.1: a gripper closing this near the cloth takes hold of it.
+    pub grasp_radius_m: f64,
 }
