@@ -1,22 +1,30 @@
 //! One unfolding trial, one event at a time (no transport: `cell demo` wires it):
 //!
 //! ```text
-//! Setup --arms ready, cloth held--> Grasp --planner: succeeded--> CloseGripper --grasped--> Stretch --done--> Capture --result frame--> Succeeded
-//!   \------------- any step: its timeout, a fault, the planner's failure --------------> Failed(step, reason)
+//! Setup --arms ready--> Pick (i) --lifted--> Regrasp (ii) --left arm at q_default-->
+//!   Grasp (iii) --planner: succeeded--> CloseGripper --grasped--> Stretch (iv) --done--> Capture --result frame--> Succeeded
+//!   \------------- any step: its timeout, a fault, a failed search, motion or planner --------------> Failed(step, reason)
 //! ```
 //!
-//! Steps i and ii (pick the cloth from the table, grasp its lowest point) are not
-//! run here: the trial starts with the cloth held by the left arm at `q_default`,
-//! where the ICRA 2024 data set's samples (and so the replay camera) begin. A failed
-//! trial leaves the arms holding where they are (the torque loops hold on their
-//! own); the right gripper opens only if it closed on the cloth, which the left
-//! arm still holds.
+//! Pick: the highest point of the cloth on the table (the runner looks in a frame),
+//! a top-down grasp by the right arm, close, lift to `trial.pick.q_lift_right`.
+//! Regrasp: the lowest point of the cloth hanging from the right gripper, grasped
+//! by the left arm; the right gripper opens, the right arm goes home (`q_start`),
+//! the left arm to `holding.q_default`. With `trial.pick.enabled = false` both are
+//! skipped: the trial starts with the cloth held by the left arm at `q_default`
+//! (its gripper closes on it in the setup), where the ICRA 2024 samples begin.
+//!
+//! A failed trial leaves the arms holding where they are (the torque loops hold on
+//! their own). In steps i-ii it opens the grippers it closed (the trial is over;
+//! the cloth goes back onto the table); later, the right gripper opens only if it
+//! closed on the cloth, which the left arm still holds.
 
-use cell_config::CellConfig;
+use cell_config::{CellConfig, TrialConfig};
 use cell_contract::{arm_faults, commander_flags, ArmId, ArmMode, ArmState, GraspAttemptState, GraspAttemptStatus, HoldingPose, StretchParams};
 use cell_contract::transform_conversion::transform_to_isometry;
 use serde_json::{json, Value};
 
+use crate::arm_requests::{LocateTarget, Located, MotionReport, MotionState, MoveGoal};
 use crate::stretch_setup::{stretch_params, tcp_distance};
 
 /// Arm states older than this do not count as the arm's state.
@@ -33,6 +41,8 @@ const STRETCH_SAMPLE_NS: u64 = 100_000_000;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Step {
     Setup,
+    Pick,
+    Regrasp,
     Grasp,
     CloseGripper,
     Stretch,
@@ -43,6 +53,8 @@ impl Step {
     pub fn name(self) -> &'static str {
         match self {
             Step::Setup => "setup",
+            Step::Pick => "pick",
+            Step::Regrasp => "regrasp",
             Step::Grasp => "grasp",
             Step::CloseGripper => "close_gripper",
             Step::Stretch => "stretch",
@@ -55,6 +67,8 @@ impl Step {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepTimeouts {
     pub setup_ms: u64,
+    pub pick_ms: u64,
+    pub regrasp_ms: u64,
     pub grasp_ms: u64,
     pub close_gripper_ms: u64,
     pub stretch_ms: u64,
@@ -62,9 +76,23 @@ pub struct StepTimeouts {
 }
 
 impl StepTimeouts {
+    pub fn from_config(t: &TrialConfig) -> Self {
+        StepTimeouts {
+            setup_ms: t.setup_timeout_ms,
+            pick_ms: t.pick_timeout_ms,
+            regrasp_ms: t.regrasp_timeout_ms,
+            grasp_ms: t.grasp_timeout_ms,
+            close_gripper_ms: t.close_gripper_timeout_ms,
+            stretch_ms: t.stretch_timeout_ms,
+            capture_ms: t.capture_timeout_ms,
+        }
+    }
+
     fn of(&self, step: Step) -> u64 {
         match step {
             Step::Setup => self.setup_ms,
+            Step::Pick => self.pick_ms,
+            Step::Regrasp => self.regrasp_ms,
             Step::Grasp => self.grasp_ms,
             Step::CloseGripper => self.close_gripper_ms,
             Step::Stretch => self.stretch_ms,
@@ -90,6 +118,9 @@ pub struct Observations<'a> {
     /// Newest status on `planner/grasp_status`.
     pub grasp: Option<&'a GraspAttemptStatus>,
     pub frame: Option<&'a FrameSeen>,
+    /// The runner's newest answers to [`Action::Locate`] and [`Action::MoveArm`].
+    pub located: Option<&'a Located>,
+    pub motion: Option<&'a MotionReport>,
 }
 
 /// What the caller must do.
@@ -104,6 +135,12 @@ pub enum Action {
     Stretch { params: [StretchParams; 2] },
     /// Planner-role keepalives to both arms (the stretch moves them).
     Keepalive,
+    /// Look for `target` in the first camera frame taken after `after_ns`; answer in
+    /// [`Observations::located`].
+    Locate { request: u64, target: LocateTarget, after_ns: u64 },
+    /// Plan and run this motion of `arm` (the runner feeds its keepalives); answer in
+    /// [`Observations::motion`].
+    MoveArm { request: u64, arm: ArmId, goal: MoveGoal },
     /// Append to the run's record.
     Record(Value),
 }
@@ -133,6 +170,13 @@ pub struct Trial {
     step_started_ns: u64,
     entered: bool,
     steps: Vec<StepReport>,
+    /// Within steps i-ii: how far the step has come, and its pending request's id.
+    phase: u32,
+    request: u64,
+    /// Gripper commands the setup has sent, (left, right).
+    setup_sent: [bool; 2],
+    /// Grippers steps i-ii closed, (left, right).
+    pick_closed: [bool; 2],
     gripper_closed: bool,
     stretch_seen: [bool; 2],
     stretch_start_distance: f64,
@@ -155,6 +199,10 @@ impl Trial {
             step_started_ns: now_ns,
             entered: false,
             steps: Vec::new(),
+            phase: 0,
+            request: 0,
+            setup_sent: [false; 2],
+            pick_closed: [false; 2],
             gripper_closed: false,
             stretch_seen: [false; 2],
             stretch_start_distance: 0.0,
@@ -229,7 +277,9 @@ impl Trial {
         let first = !self.entered;
         self.entered = true;
         match step {
-            Step::Setup => self.setup(left, right, first, o, &mut out),
+            Step::Setup => self.setup(left, right, o, &mut out),
+            Step::Pick => self.pick(right, first, o, &mut out),
+            Step::Regrasp => self.regrasp(left, right, first, o, &mut out),
             Step::Grasp => self.grasp(o, &mut out),
             Step::CloseGripper => self.close_gripper(right, first, o, &mut out),
             Step::Stretch => self.stretch(left, right, first, o, &mut out),
@@ -238,29 +288,170 @@ impl Trial {
         out
     }
 
-    fn setup(&mut self, left: Option<&ArmState>, right: Option<&ArmState>, first: bool, o: &Observations<'_>, out: &mut Vec<Action>) {
+    fn setup(&mut self, left: Option<&ArmState>, right: Option<&ArmState>, o: &Observations<'_>, out: &mut Vec<Action>) {
         let (Some(left), Some(right)) = (left, right) else { return };
         let ready = |s: &ArmState| s.fault_flags == 0 && s.mode == ArmMode::Holding as u32 && s.commanders & commander_flags::SUPERVISOR != 0;
         if !(ready(left) && ready(right)) {
             return;
         }
-        if right.gripper_grasped != 0 {
-            if first {
-                out.push(Action::Gripper { arm: ArmId::Right, close: false });
+        let pick = self.config.trial.pick.enabled;
+        // Steps i-ii start with both grippers open; without them the left one holds the cloth.
+        let wanted = [!pick, false];
+        let mut waiting = false;
+        for (arm, s) in [(ArmId::Left, left), (ArmId::Right, right)] {
+            let close = wanted[arm.index()];
+            if (s.gripper_grasped != 0) != close {
+                if !self.setup_sent[arm.index()] {
+                    self.setup_sent[arm.index()] = true;
+                    out.push(Action::Gripper { arm, close });
+                }
+                waiting = true;
             }
-            return;
         }
         let q_default = &self.config.holding.q_default;
-        if (0..7).any(|j| (left.q[j] - q_default[j]).abs() > AT_POSE_RAD) {
+        if waiting || (0..7).any(|j| (left.q[j] - q_default[j]).abs() > AT_POSE_RAD) {
             return;
         }
-        self.next(
-            Step::Grasp,
-            "steps i-ii not run: the cloth starts held by the left arm at holding.q_default, where the replayed samples begin".into(),
-            o.now_ns,
-            out,
-        );
-        out.push(Action::StartGrasp { trial_id: self.trial_id });
+        if pick {
+            self.next(Step::Pick, "both arms ready, grippers open".into(), o.now_ns, out);
+        } else {
+            let detail = "trial.pick.enabled = false: the cloth starts held by the left arm at holding.q_default, where the replayed samples begin";
+            self.next(Step::Grasp, detail.into(), o.now_ns, out);
+            out.push(Action::StartGrasp { trial_id: self.trial_id });
+        }
+    }
+
+    /// Step i: the highest point on the table, grasped from above by the right arm, lifted.
+    fn pick(&mut self, right: Option<&ArmState>, first: bool, o: &Observations<'_>, out: &mut Vec<Action>) {
+        if first {
+            self.locate(LocateTarget::TableHighest, o.now_ns, out);
+            return;
+        }
+        match self.phase {
+            0 => {
+                if let Some(grasp) = self.located(o, Step::Pick, out) {
+                    self.move_arm(ArmId::Right, MoveGoal::Grasp(grasp), out);
+                }
+            }
+            1 => {
+                if self.reached(o, Step::Pick, "the right arm's move to the pick", out) {
+                    self.close(ArmId::Right, out);
+                }
+            }
+            2 => {
+                if right.is_some_and(|r| r.gripper_grasped != 0) {
+                    self.move_arm(ArmId::Right, MoveGoal::Joints(self.config.trial.pick.q_lift_right), out);
+                }
+            }
+            _ => {
+                if self.reached(o, Step::Pick, "the right arm's lift", out) {
+                    self.next(Step::Regrasp, "picked at the highest point and lifted to trial.pick.q_lift_right".into(), o.now_ns, out);
+                }
+            }
+        }
+    }
+
+    /// Step ii: the lowest point of the hanging cloth into the left gripper, the right
+    /// gripper open and home, the left arm up at `q_default`.
+    fn regrasp(&mut self, left: Option<&ArmState>, right: Option<&ArmState>, first: bool, o: &Observations<'_>, out: &mut Vec<Action>) {
+        if first {
+            self.locate(LocateTarget::HangingLowest, o.now_ns, out);
+            return;
+        }
+        match self.phase {
+            0 => {
+                if let Some(grasp) = self.located(o, Step::Regrasp, out) {
+                    self.move_arm(ArmId::Left, MoveGoal::Grasp(grasp), out);
+                }
+            }
+            1 => {
+                if self.reached(o, Step::Regrasp, "the left arm's move to the lowest point", out) {
+                    self.close(ArmId::Left, out);
+                }
+            }
+            2 => {
+                if left.is_some_and(|l| l.gripper_grasped != 0) {
+                    // The left gripper holds the cloth: the right one may let go.
+                    out.push(Action::Gripper { arm: ArmId::Right, close: false });
+                    self.pick_closed[ArmId::Right.index()] = false;
+                    self.phase = 3;
+                }
+            }
+            3 => {
+                if right.is_some_and(|r| r.gripper_grasped == 0) {
+                    self.move_arm(ArmId::Right, MoveGoal::Joints(self.config.arms.right.q_start), out);
+                }
+            }
+            4 => {
+                if self.reached(o, Step::Regrasp, "the right arm's move home", out) {
+                    self.move_arm(ArmId::Left, MoveGoal::Joints(self.config.holding.q_default), out);
+                }
+            }
+            _ => {
+                if self.reached(o, Step::Regrasp, "the left arm's lift to holding.q_default", out) {
+                    self.next(Step::Grasp, "the lowest point held by the left arm at holding.q_default".into(), o.now_ns, out);
+                    out.push(Action::StartGrasp { trial_id: self.trial_id });
+                }
+            }
+        }
+    }
+
+    fn new_request(&mut self) -> u64 {
+        self.request += 1;
+        self.request
+    }
+
+    fn locate(&mut self, target: LocateTarget, now_ns: u64, out: &mut Vec<Action>) {
+        let request = self.new_request();
+        out.push(Action::Locate { request, target, after_ns: now_ns });
+        self.phase = 0;
+    }
+
+    /// The pending search's grasp, once the runner found it; a failed search fails `step`.
+    fn located(&mut self, o: &Observations<'_>, step: Step, out: &mut Vec<Action>) -> Option<nalgebra::Isometry3<f64>> {
+        let answer = o.located.filter(|l| l.request == self.request)?;
+        match &answer.result {
+            Ok(grasp) => {
+                let t = grasp.world_from_grasp.translation.vector;
+                let (roll, pitch, yaw) = grasp.world_from_grasp.rotation.euler_angles();
+                let found = json!({ "frame_sequence": grasp.frame_sequence, "position": [t.x, t.y, t.z], "euler_xyz": [roll, pitch, yaw], "detail": grasp.detail });
+                self.summary.insert(format!("{}_target", step.name()), found.clone());
+                out.push(Action::Record(json!({ "event": "located", "trial": self.trial_id, "step": step.name(), "target": found })));
+                Some(grasp.world_from_grasp)
+            }
+            Err(reason) => {
+                self.fail(step, reason.clone(), o.now_ns, out);
+                None
+            }
+        }
+    }
+
+    fn move_arm(&mut self, arm: ArmId, goal: MoveGoal, out: &mut Vec<Action>) {
+        let request = self.new_request();
+        out.push(Action::MoveArm { request, arm, goal });
+        self.phase += 1;
+    }
+
+    /// Whether the pending motion has reached its goal; a failed one fails `step`.
+    fn reached(&mut self, o: &Observations<'_>, step: Step, what: &str, out: &mut Vec<Action>) -> bool {
+        let Some(report) = o.motion.filter(|m| m.request == self.request) else { return false };
+        match &report.state {
+            MotionState::Moving => false,
+            MotionState::Reached => {
+                out.push(Action::Record(json!({ "event": "motion_done", "trial": self.trial_id, "step": step.name(), "arm": report.arm.name(), "motion": what, "duration_s": report.duration_s })));
+                true
+            }
+            MotionState::Failed(reason) => {
+                self.fail(step, format!("{what}: {reason}"), o.now_ns, out);
+                false
+            }
+        }
+    }
+
+    fn close(&mut self, arm: ArmId, out: &mut Vec<Action>) {
+        out.push(Action::Gripper { arm, close: true });
+        self.pick_closed[arm.index()] = true;
+        self.phase += 1;
     }
 
     fn grasp(&mut self, o: &Observations<'_>, out: &mut Vec<Action>) {
@@ -377,6 +568,7 @@ impl Trial {
         self.state = TrialState::Running(step);
         self.step_started_ns = now_ns;
         self.entered = false;
+        self.phase = 0;
         out.push(Action::Record(json!({ "event": "step_start", "trial": self.trial_id, "step": step.name() })));
     }
 
@@ -397,6 +589,12 @@ impl Trial {
         // The left arm still holds the cloth: the right gripper may let go of it.
         if self.gripper_closed {
             out.push(Action::Gripper { arm: ArmId::Right, close: false });
+        }
+        // Steps i-ii end the trial with what they closed open again.
+        for arm in [ArmId::Left, ArmId::Right] {
+            if std::mem::take(&mut self.pick_closed[arm.index()]) {
+                out.push(Action::Gripper { arm, close: false });
+            }
         }
         self.state = TrialState::Failed { step, reason };
         out.push(Action::Record(json!({ "event": "trial_end", "report": self.report(now_ns) })));

@@ -3,13 +3,18 @@
 
 use cell_contract::{commander_flags, ArmId, ArmMode, ArmState, GraspAttemptState, GraspAttemptStatus, HoldingPose, MessageHeader};
 use nalgebra::Point3;
-use trial_sequencer::{Action, FrameSeen, Observations, StepTimeouts, Trial, TrialState};
+use trial_sequencer::{Action, FrameSeen, Located, MotionReport, Observations, StepTimeouts, Trial, TrialState};
 
 const MS: u64 = 1_000_000;
-const TIMEOUTS: StepTimeouts = StepTimeouts { setup_ms: 5_000, grasp_ms: 20_000, close_gripper_ms: 2_000, stretch_ms: 10_000, capture_ms: 2_000 };
+const TIMEOUTS: StepTimeouts =
+    StepTimeouts { setup_ms: 5_000, pick_ms: 20_000, regrasp_ms: 30_000, grasp_ms: 20_000, close_gripper_ms: 2_000, stretch_ms: 10_000, capture_ms: 2_000 };
 
+/// The shipped cell, with steps i-ii off: the cloth starts held by the left arm
+/// (`tests/steps_i_ii.rs` runs them).
 fn config() -> cell_config::CellConfig {
-    cell_config::load_embedded_default().unwrap().config
+    let mut cfg = cell_config::load_embedded_default().unwrap().config;
+    cfg.trial.pick.enabled = false;
+    cfg
 }
 
 /// A state of `arm` at `now` with its TCP at `tcp_world`, holding, heard by the supervisor.
@@ -20,6 +25,7 @@ fn state(cfg: &cell_config::CellConfig, arm: ArmId, tcp_world: Point3<f64>, now:
     s.commanders = commander_flags::SUPERVISOR;
     if arm == ArmId::Left {
         s.q = cfg.holding.q_default;
+        s.gripper_grasped = 1;
     }
     let base = cfg.arms.by_name(arm.name()).unwrap().base.to_isometry();
     let in_base = base.inverse() * tcp_world;
@@ -57,7 +63,14 @@ impl Rig {
         for a in &mut self.arms {
             a.header = MessageHeader::new(0, self.now);
         }
-        let o = Observations { now_ns: self.now, arms: [Some(&self.arms[0]), Some(&self.arms[1])], grasp: self.grasp.as_ref(), frame: self.frame.as_ref() };
+        let o = Observations {
+            now_ns: self.now,
+            arms: [Some(&self.arms[0]), Some(&self.arms[1])],
+            grasp: self.grasp.as_ref(),
+            frame: self.frame.as_ref(),
+            located: None::<&Located>,
+            motion: None::<&MotionReport>,
+        };
         trial.tick(&o)
     }
 
@@ -227,6 +240,17 @@ fn setup_waits_for_the_cloth_held_at_q_default_and_opens_a_closed_right_gripper(
     rig.arms[1].gripper_grasped = 0;
     assert!(rig.tick(&mut trial, 10).is_empty(), "the left arm is not at q_default");
     rig.arms[0].q = rig.cfg.holding.q_default;
+    assert_eq!(rig.tick(&mut trial, 10), [Action::StartGrasp { trial_id: 1 }]);
+}
+
+#[test]
+fn setup_closes_the_left_gripper_on_the_cloth_when_steps_i_ii_are_off() {
+    let mut rig = Rig::new();
+    rig.arms[0].gripper_grasped = 0;
+    let mut trial = Trial::new(1, &rig.cfg, TIMEOUTS, rig.now);
+    assert_eq!(rig.tick(&mut trial, 10), [Action::Gripper { arm: ArmId::Left, close: true }]);
+    assert!(rig.tick(&mut trial, 10).is_empty(), "sent once, then waits for the grasp");
+    rig.arms[0].gripper_grasped = 1;
     assert_eq!(rig.tick(&mut trial, 10), [Action::StartGrasp { trial_id: 1 }]);
 }
 
