@@ -71,8 +71,10 @@ impl ServiceQos {
     pub const fn arm_state() -> Self {
         Self {
             max_publishers: 1,
-            max_subscribers: 6,
-            max_nodes: 8,
+            // The partner torque loop, planner, holding mover, trial runner, the
+            // simulated camera, and tools (`cell arm`, tests' observers).
+            max_subscribers: 8,
+            max_nodes: 10,
             subscriber_buffer: 128,
             subscriber_max_borrowed: 2,
             history: 1,

@@ -11,6 +11,8 @@
 //!   IK sweep, joint limits, collision of the grasp and of its approach, plan);
 //! * [`holding_sequence`]: Algorithm 1's retries with the holding arm at
 //!   `q_default`, `q_near`, `q_far`;
+//! * [`arm_move`]: one motion of steps i-ii (a grasp of the cloth on the table
+//!   or hanging, or a joint goal), for either arm;
 //! * [`holding_move`]: the supervisor's side of those retries: it moves the
 //!   holding arm when the planner asks;
 //! * [`trajectory_execution`]: one published trajectory as its torque loop reports it;
@@ -19,6 +21,7 @@
 //! * [`benchmark_scene`]: the fixed scene the tests, benchmarks and the OMPL
 //!   comparison share.
 
+pub mod arm_move;
 pub mod benchmark_scene;
 pub mod double_s;
 pub mod grasp_selection;
@@ -33,6 +36,7 @@ pub mod time_parameterization;
 pub mod trajectory_execution;
 pub mod trial_attempt;
 
+pub use arm_move::{plan_arm_move, ArmMoveGoal};
 pub use grasp_task::{GraspTask, TaskOutput, TaskState};
 pub use grasp_selection::{select_grasp, CandidateRejection, CandidateVerdict, GraspGoal, GraspSelection};
 pub use holding_sequence::{run_algorithm1, GraspAttempt, GraspFailure, HoldingAction, HoldingSequence};
