@@ -23,3 +23,13 @@ pub fn shipped_config(dir: &Path, edit: impl FnOnce(String) -> String) -> PathBu
 pub fn tolerate_vm_stalls(text: String) -> String {
     text.replacen("max_consecutive_lost = 20", "max_consecutive_lost = 200", 1)
 }
+
+/// Trials that start with the cloth held by the left arm at `q_default`, the
+/// camera replaying the shared samples from the start (no steps i-ii): for tests of
+/// what the cell does with the replayed real frames.
+pub fn replay_camera(text: String) -> String {
+    let text = text.replacen("\nsource = \"sim\"", "\nsource = \"replay\"", 1);
+    let at = text.find("[trial.pick]").expect("[trial.pick] in the shipped config");
+    let (head, tail) = text.split_at(at);
+    format!("{head}{}", tail.replacen("\nenabled = true\n", "\nenabled = false\n", 1))
+}

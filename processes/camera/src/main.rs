@@ -1,6 +1,9 @@
-//! The camera process: a frame source (today the replay of ICRA-format samples)
-//! published zero-copy on `<cell>/camera/frame` at the configured rate, with an
-//! event per frame so consumers sleep until a frame arrives.
+//! The camera process: a frame source (the replay of ICRA-format samples, or the
+//! simulated cell's camera: [`sim_source`]) published zero-copy on
+//! `<cell>/camera/frame` at the configured rate, with an event per frame so
+//! consumers sleep until a frame arrives.
+
+mod sim_source;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -8,6 +11,7 @@ use std::time::Duration;
 
 use anyhow::Context;
 use camera_replay::{ReplayOptions, ReplaySource};
+use cell_config::CameraSource;
 use cell_contract::{FrameLayout, HealthEvent};
 use cell_ipc::iceoryx2::prelude::*;
 use cell_ipc::{check_shared_memory, publish_frame, CellNode, HealthCounters, HealthReporter, SHM_DIR};
@@ -54,6 +58,10 @@ fn run(args: Args) -> anyhow::Result<()> {
     let publisher = node.frame_publisher(&frame_qos, layout.payload_len())?;
     let notifier = node.notifier(&node.names().camera_frame())?;
 
+    let mut sim = match config.camera.source {
+        CameraSource::Sim => Some(sim_source::SimSource::open(&node, config)?),
+        CameraSource::Replay => None,
+    };
     let dir = args.replay_dir.unwrap_or_else(|| loaded.resolve_path(&config.camera.replay.dir));
     let mut source = ReplaySource::open(ReplayOptions {
         dir,
@@ -72,38 +80,57 @@ fn run(args: Args) -> anyhow::Result<()> {
 
     let mut failure: Option<anyhow::Error> = None;
     let mut repeated = 0u64;
+    let sent = |result: Result<(), cell_ipc::IpcError>, counters: &mut HealthCounters| match result {
+        Ok(()) => {
+            if let Err(e) = notifier.notify() {
+                tracing::warn!(error = ?e, "frame notification failed");
+            }
+            if counters.published == 0 {
+                systemd::ready();
+            }
+            counters.last_sequence = counters.published;
+            counters.published += 1;
+            true
+        }
+        Err(e) => {
+            tracing::warn!("{e}");
+            false
+        }
+    };
     let on_event = |id: WaitSetAttachmentId<ipc::Service>| {
         if id.has_event_from(&frame_tick) {
-            match source.next_frame() {
-                Ok(Some((frame, fresh))) => {
-                    let sequence = counters.published;
-                    let sent = publish_frame(&publisher, layout, sequence, |header, payload| {
-                        frame.write_into(header, payload);
+            // The simulated scene while the cloth is not in the left gripper alone, else the replay.
+            let mut rendered = false;
+            if let Some(sim) = sim.as_mut() {
+                if sim.update() {
+                    let result = publish_frame(&publisher, layout, counters.published, |header, payload| {
+                        sim.write_into(header, payload);
                         header.capture_unix_ns = cell_contract::clock::unix_ns();
                     });
-                    match sent {
-                        Ok(()) => {
-                            if let Err(e) = notifier.notify() {
-                                tracing::warn!(error = ?e, "frame notification failed");
-                            }
-                            if counters.published == 0 {
-                                systemd::ready();
-                            }
-                            counters.published += 1;
-                            counters.last_sequence = sequence;
+                    sent(result, &mut counters);
+                    rendered = true;
+                }
+            }
+            if !rendered {
+                match source.next_frame() {
+                    Ok(Some((frame, fresh))) => {
+                        let result = publish_frame(&publisher, layout, counters.published, |header, payload| {
+                            frame.write_into(header, payload);
+                            header.capture_unix_ns = cell_contract::clock::unix_ns();
+                        });
+                        if sent(result, &mut counters) {
                             repeated += u64::from(!fresh);
                         }
-                        Err(e) => tracing::warn!("{e}"),
                     }
-                }
-                Ok(None) if source.is_finished() => {
-                    tracing::info!("replay finished (camera.replay.loop = false)");
-                    return CallbackProgression::Stop;
-                }
-                Ok(None) => {}
-                Err(e) => {
-                    failure = Some(e.into());
-                    return CallbackProgression::Stop;
+                    Ok(None) if source.is_finished() => {
+                        tracing::info!("replay finished (camera.replay.loop = false)");
+                        return CallbackProgression::Stop;
+                    }
+                    Ok(None) => {}
+                    Err(e) => {
+                        failure = Some(e.into());
+                        return CallbackProgression::Stop;
+                    }
                 }
             }
         }

@@ -15,6 +15,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use anyhow::Context;
+use cell_config::{CameraSource, CellConfig};
 use cell_process::ProcessArgs;
 use serde_json::{json, Value};
 use trial_sequencer::RunLog;
@@ -23,10 +24,22 @@ use crate::trial_runner::TrialRunner;
 use crate::up::{supervise, Supervision};
 
 /// What the report says about the simulation, so no figure is mistaken for a real cell's.
-const SIMULATION_NOTE: &str = "simulated cell: two simulated FR3 arms (rigid-body dynamics) holding a spring-model cloth; \
-the camera replays recorded ICRA 2024 samples (their frames do not show the simulated cloth: each trial's observation_result \
-is the replayed frame, and a coverage measured on it says nothing about the simulated stretch); \
-steps i-ii are not run: each trial starts with the cloth held by the left arm at holding.q_default, the simulated arms restarted between trials";
+fn simulation_note(config: &CellConfig) -> String {
+    let arms = "simulated cell: two simulated FR3 arms (rigid-body dynamics) and a spring-model cloth between the grippers once both hold it; ";
+    let camera = match (config.camera.source, config.trial.pick.enabled) {
+        (CameraSource::Sim, true) => {
+            "steps i-ii run on the simulated camera's rendering of a kinematic cloth model (a pile on the table, hanging below the gripper that holds it); \
+from the moment the cloth hangs from the left gripper alone the camera replays recorded ICRA 2024 samples (their frames do not show the simulated cloth: \
+each trial's observation_result is a replayed frame, and a coverage measured on it says nothing about the simulated stretch)"
+        }
+        _ => {
+            "the camera replays recorded ICRA 2024 samples (their frames do not show the simulated cloth: each trial's observation_result is the replayed frame, \
+and a coverage measured on it says nothing about the simulated stretch); steps i-ii are not run (trial.pick.enabled = false): each trial starts with \
+the cloth held by the left arm at holding.q_default"
+        }
+    };
+    format!("{arms}{camera}; the simulated arms are restarted between trials")
+}
 
 pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path, item: &str) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(trials >= 1, "--trials {trials}: expected at least 1");
@@ -39,7 +52,7 @@ pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path, ite
     std::fs::create_dir_all(&run_dir).with_context(|| format!("creating the run directory {}", run_dir.display()))?;
     let mut log = RunLog::open(&run_dir.join("trials.jsonl")).with_context(|| format!("opening {}", run_dir.join("trials.jsonl").display()))?;
     log.append(&json!({
-        "event": "run_start", "cell": cell, "config": loaded.source, "trials": trials, "policy": policy.name(), "model": model, "item": item, "note": SIMULATION_NOTE,
+        "event": "run_start", "cell": cell, "config": loaded.source, "trials": trials, "policy": policy.name(), "model": model, "item": item, "note": simulation_note(&loaded.config),
     }))?;
     println!("cell demo: {trials} trial(s) on the simulated cell, grasp policy {}; run directory {}", policy.name(), run_dir.display());
 
@@ -57,7 +70,7 @@ pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path, ite
         "policy": policy.name(),
         "model": model,
         "item": item,
-        "note": SIMULATION_NOTE,
+        "note": simulation_note(&loaded.config),
     });
     let path = run_dir.join("report.json");
     std::fs::write(&path, serde_json::to_string_pretty(&report)? + "\n").with_context(|| format!("writing {}", path.display()))?;
@@ -69,7 +82,7 @@ pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path, ite
 }
 
 fn print_summary(report: &Value) {
-    println!("\n trial | outcome   | failed step   | grasp (s) | stretch (s) | total (s) | grasp / stretch");
+    println!("\n trial | outcome   | failed step   | pick (s) | regrasp (s) | grasp (s) | stretch (s) | total (s) | grasp / stretch");
     for t in report["trials"].as_array().into_iter().flatten() {
         let s = |key: &str| t["timing_ms"][key].as_f64().map_or("-".to_owned(), |v| format!("{:.1}", v / 1000.0));
         let grasp = &t["details"]["grasp"];
@@ -83,10 +96,12 @@ fn print_summary(report: &Value) {
             _ => t["reason"].as_str().unwrap_or("").chars().take(60).collect(),
         };
         println!(
-            " {:>5} | {:<9} | {:<13} | {:>9} | {:>11} | {:>9} | {what}",
+            " {:>5} | {:<9} | {:<13} | {:>8} | {:>11} | {:>9} | {:>11} | {:>9} | {what}",
             t["trial"].as_u64().unwrap_or(0),
             t["outcome"].as_str().unwrap_or("?"),
             t["failed_step"].as_str().unwrap_or("-"),
+            s("pick"),
+            s("regrasp"),
             s("grasp"),
             s("stretch"),
             s("total")
@@ -97,7 +112,7 @@ fn print_summary(report: &Value) {
         report["succeeded"],
         report["trials"].as_array().map_or(0, Vec::len),
         report["run_dir"].as_str().unwrap_or(""),
-        SIMULATION_NOTE
+        report["note"].as_str().unwrap_or("")
     );
 }
 

@@ -18,6 +18,8 @@ mod plan;
 mod reload;
 mod runs;
 mod status;
+mod trial_arm_moves;
+mod trial_locator;
 mod trial_runner;
 mod up;
 

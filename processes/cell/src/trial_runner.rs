@@ -1,14 +1,17 @@
 //! `cell demo`'s trial runner: a thread of the supervisor, with its own iceoryx2
 //! node, that runs the trials one after the other ([`trial_sequencer::Trial`]),
-//! carries out what each asks for (the planner's grasp attempt on
-//! `supervisor/trial`, the right gripper, the stretch and its keepalives), appends
+//! carries out what each asks for (steps i-ii's searches in the camera frames
+//! ([`crate::trial_locator`]) and arm motions ([`crate::trial_arm_moves`]), the
+//! planner's grasp attempt on `supervisor/trial`, the grippers, the stretch and its
+//! keepalives), appends
 //! every record to the run log (with the candidate lists seen during the grasp
 //! step), keeps each trial's result frame as `trial_NNN/observation_result/` in the
 //! dataset's format (for `cell coverage`), and prints each step as it ends.
 //!
 //! Between two trials the simulated cell is reset: the runner restarts both torque
 //! loops (SIGTERM; the supervisor starts them again), so each trial begins with the
-//! simulated arms at `q_start` and the simulated cloth slack, held by the left arm.
+//! simulated arms at `q_start`, both grippers open (the simulated camera's cloth
+//! falls back onto the table).
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -23,12 +26,15 @@ use cell_contract::{
 };
 use cell_ipc::{
     receive_newest_frame, ArmCommandPublisher, ArmStateSubscriber, CandidatesSubscriber, CellNode, FrameSubscriber, GraspStatusSubscriber, GripperCommandPublisher, StatusSubscriber,
-    TrialCommandPublisher,
+    TrajectoryPublisher, TrialCommandPublisher,
 };
+use grasp_detection::CameraFrame;
 use cell_contract::transform_conversion::transform_to_isometry;
 use cell_ipc::iceoryx2::port::update_connections::UpdateConnections;
 use serde_json::{json, Value};
-use trial_sequencer::{Action, FrameSeen, Observations, RunLog, Step, StepTimeouts, Trial, TrialState};
+use trial_sequencer::{Action, FrameSeen, LocateTarget, Located, Observations, RunLog, Step, StepTimeouts, Trial, TrialState};
+
+use crate::trial_arm_moves::TrialArmMoves;
 
 const TICK: Duration = Duration::from_millis(10);
 const RESET_TIMEOUT: Duration = Duration::from_secs(30);
@@ -46,7 +52,8 @@ struct Ports {
     grasp: GraspStatusSubscriber,
     states: [ArmStateSubscriber; 2],
     commands: [ArmCommandPublisher; 2],
-    gripper: GripperCommandPublisher,
+    grippers: [GripperCommandPublisher; 2],
+    trajectories: [TrajectoryPublisher; 2],
     frames: FrameSubscriber,
     status: StatusSubscriber,
     candidates: CandidatesSubscriber,
@@ -61,7 +68,8 @@ impl Ports {
             grasp: node.grasp_status_subscriber()?,
             states: [node.arm_state_subscriber(ArmId::Left)?, node.arm_state_subscriber(ArmId::Right)?],
             commands: [node.arm_command_publisher(ArmId::Left)?, node.arm_command_publisher(ArmId::Right)?],
-            gripper: node.gripper_command_publisher(ArmId::Right)?,
+            grippers: [node.gripper_command_publisher(ArmId::Left)?, node.gripper_command_publisher(ArmId::Right)?],
+            trajectories: [node.trajectory_publisher(ArmId::Left)?, node.trajectory_publisher(ArmId::Right)?],
             frames: node.frame_subscriber(&cell_process::frame_qos(config))?,
             status: node.status_subscriber()?,
             candidates: node.candidates_subscriber()?,
@@ -77,6 +85,9 @@ struct Seen {
     grasp: Option<GraspAttemptStatus>,
     frame: Option<FrameSeen>,
     sequence: u64,
+    /// A search of steps i-ii waiting for a frame taken after `after_ns`, and the newest answer.
+    locate: Option<(u64, LocateTarget, u64)>,
+    located: Option<Located>,
     /// The newest frame's pixels and geometry, copied only during the capture step.
     result: Option<ResultFrame>,
 }
@@ -125,6 +136,7 @@ impl TrialRunner {
 
 fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::path::Path, mut log: RunLog, stop: &AtomicBool) -> anyhow::Result<Vec<Value>> {
     let mut seen = Seen::default();
+    let mut moves = TrialArmMoves::new(config);
     let mut reports = Vec::new();
     for k in 1..=trials as u64 {
         if stop.load(Ordering::Acquire) {
@@ -133,24 +145,24 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
         if k > 1 {
             reset_simulated_arms(ports, &mut seen, stop).with_context(|| format!("resetting the simulated cell before trial {k}"))?;
         }
-        let t = &config.trial;
-        let timeouts = StepTimeouts {
-            setup_ms: t.setup_timeout_ms,
-            grasp_ms: t.grasp_timeout_ms,
-            close_gripper_ms: t.close_gripper_timeout_ms,
-            stretch_ms: t.stretch_timeout_ms,
-            capture_ms: t.capture_timeout_ms,
-        };
-        let mut trial = Trial::new(k, config, timeouts, clock::monotonic_ns());
+        let mut trial = Trial::new(k, config, StepTimeouts::from_config(&config.trial), clock::monotonic_ns());
         log.append(&json!({ "event": "trial_start", "trial": k }))?;
         let mut printed = 0;
         while !trial.is_done() && !stop.load(Ordering::Acquire) {
-            observe(ports, &mut seen, *trial.state() == TrialState::Running(Step::Capture))?;
+            observe(ports, config, &mut seen, *trial.state() == TrialState::Running(Step::Capture))?;
             record_candidates(ports, &trial, &mut log)?;
+            moves.tick(&seen.arms, &ports.commands);
             let now = clock::monotonic_ns();
-            let o = Observations { now_ns: now, arms: [seen.arms[0].as_ref(), seen.arms[1].as_ref()], grasp: seen.grasp.as_ref(), frame: seen.frame.as_ref() };
+            let o = Observations {
+                now_ns: now,
+                arms: [seen.arms[0].as_ref(), seen.arms[1].as_ref()],
+                grasp: seen.grasp.as_ref(),
+                frame: seen.frame.as_ref(),
+                located: seen.located.as_ref(),
+                motion: moves.report(),
+            };
             for action in trial.tick(&o) {
-                act(ports, &mut seen.sequence, action, &mut log)?;
+                act(ports, &mut seen, &mut moves, action, &mut log)?;
             }
             for s in &trial.steps()[printed..] {
                 println!("trial {k}/{trials} {:<13} {:<6} {:>8.1} ms  {}", s.step, if s.ok { "ok" } else { "FAILED" }, s.duration_ms, s.detail);
@@ -158,6 +170,9 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
             printed = trial.steps().len();
             std::thread::sleep(TICK);
         }
+        // A trial that ended mid-motion: the keepalives stop, the arm stops.
+        moves.abandon();
+        seen.locate = None;
         let report = trial.report(clock::monotonic_ns());
         write_grasp_pose(run_dir, k, &report)?;
         if let Some(dir) = write_result_observation(run_dir, k, &report, &seen)? {
@@ -171,10 +186,7 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
     Ok(reports)
 }
 
-fn observe(ports: &Ports, seen: &mut Seen, keep_pixels: bool) -> anyhow::Result<()> {
-    // A restarted planner gets the current trial command from the history, which
-    // iceoryx2 delivers when the publisher updates its connections.
-    ports.trials.update_connections().map_err(|e| anyhow::anyhow!("trial command connections: {e:?}"))?;
+fn observe_arms(ports: &Ports, seen: &mut Seen) -> anyhow::Result<()> {
     for (slot, sub) in seen.arms.iter_mut().zip(&ports.states) {
         while let Some(sample) = sub.receive().context("receiving arm state")? {
             match sample.payload().validate() {
@@ -183,6 +195,14 @@ fn observe(ports: &Ports, seen: &mut Seen, keep_pixels: bool) -> anyhow::Result<
             }
         }
     }
+    Ok(())
+}
+
+fn observe(ports: &Ports, config: &CellConfig, seen: &mut Seen, keep_pixels: bool) -> anyhow::Result<()> {
+    // A restarted planner gets the current trial command from the history, which
+    // iceoryx2 delivers when the publisher updates its connections.
+    ports.trials.update_connections().map_err(|e| anyhow::anyhow!("trial command connections: {e:?}"))?;
+    observe_arms(ports, seen)?;
     while let Some(sample) = ports.grasp.receive().context("receiving grasp status")? {
         match sample.payload().validate() {
             Ok(_) => seen.grasp = Some(*sample.payload()),
@@ -193,6 +213,18 @@ fn observe(ports: &Ports, seen: &mut Seen, keep_pixels: bool) -> anyhow::Result<
         if let Ok(view) = newest.view() {
             let h = view.header;
             seen.frame = Some(FrameSeen { sequence: h.header.sequence, stamp_monotonic_ns: h.header.stamp_monotonic_ns, source: h.source.as_str().to_owned() });
+            if let Some((request, target, _)) = seen.locate.filter(|(_, _, after_ns)| h.header.stamp_monotonic_ns > *after_ns) {
+                let result = match &seen.arms[ArmId::Right.index()] {
+                    Some(right) => {
+                        let base = config.arms.right.base.to_isometry();
+                        let tcp = base * nalgebra::Point3::from(right.base_from_tcp.translation());
+                        crate::trial_locator::locate(target, &CameraFrame::from_view(&view), h.header.sequence, config, &tcp)
+                    }
+                    None => Err("no state of the right arm to look from".into()),
+                };
+                seen.located = Some(Located { request, result });
+                seen.locate = None;
+            }
             if keep_pixels {
                 let kept = seen.result.get_or_insert_with(|| ResultFrame { sequence: 0, header: *h, rgb: Vec::new(), depth: Vec::new() });
                 (kept.sequence, kept.header) = (h.header.sequence, *h);
@@ -247,19 +279,26 @@ fn record_candidates(ports: &Ports, trial: &Trial, log: &mut RunLog) -> anyhow::
     Ok(())
 }
 
-fn act(ports: &Ports, sequence: &mut u64, action: Action, log: &mut RunLog) -> anyhow::Result<()> {
-    *sequence += 1;
+fn act(ports: &Ports, seen: &mut Seen, moves: &mut TrialArmMoves, action: Action, log: &mut RunLog) -> anyhow::Result<()> {
+    seen.sequence += 1;
+    let sequence = &mut seen.sequence;
     let header = MessageHeader::now(*sequence);
     match action {
         Action::StartGrasp { trial_id } => send_trial(ports, sequence, trial_id, TrialCommandKind::Grasp)?,
         Action::AbortGrasp { trial_id } => send_trial(ports, sequence, trial_id, TrialCommandKind::Abort)?,
-        Action::Gripper { close, .. } => {
+        Action::Locate { request, target, after_ns } => seen.locate = Some((request, target, after_ns)),
+        Action::MoveArm { request, arm, goal } => {
+            // A search in this tick may have taken a while: plan from the arms' newest states.
+            observe_arms(ports, seen)?;
+            moves.start(request, arm, &goal, &seen.arms, &ports.trajectories, &ports.commands);
+        }
+        Action::Gripper { arm, close } => {
             let command = if close {
                 GripperCommand::new(header, GripperCommand::GRASP, 0.0, 0.05, 20.0)
             } else {
                 GripperCommand::new(header, GripperCommand::MOVE, 0.08, 0.1, 0.0)
             };
-            ports.gripper.send_copy(command).map_err(|e| anyhow::anyhow!("sending the right gripper command: {e:?}"))?;
+            ports.grippers[arm.index()].send_copy(command).map_err(|e| anyhow::anyhow!("sending the {} gripper command: {e:?}", arm.name()))?;
         }
         Action::Stretch { params } => {
             for (publisher, p) in ports.commands.iter().zip(params) {

@@ -40,7 +40,12 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
         "`cell up` supervises the simulated cell: run `cell up --sim` (the real arms run under systemd, deploy/systemd/ and docs/robot_pc.md)"
     );
     let (loaded, cell) = args.load().map_err(anyhow::Error::msg)?;
-    supervise(&loaded, &cell, args, &Supervision { quiet, one_attempt: true, stop: None })
+    // With steps i-ii the cloth starts on the table: only a trial (`cell demo`) brings it up.
+    let one_attempt = !loaded.config.trial.pick.enabled;
+    if !one_attempt {
+        tracing::info!("trial.pick.enabled: the cloth starts on the table, so no grasp attempt at start (`cell demo` runs whole trials)");
+    }
+    supervise(&loaded, &cell, args, &Supervision { quiet, one_attempt, stop: None })
 }
 
 /// The supervisor of the simulated cell described by `loaded`, until Ctrl-C,

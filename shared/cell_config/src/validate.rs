@@ -846,6 +846,12 @@ fn trial(c: &mut Checker, cfg: &CellConfig) {
             format!("trial.pick.enabled = true needs a camera that sees the table: camera.source = \"sim\" (it is {:?}); or set trial.pick.enabled = false", cfg.camera.source),
         );
     }
+    if cfg.camera.source == CameraSource::Sim && !p.enabled {
+        c.push(
+            "camera.source",
+            "camera.source = \"sim\" renders the simulated cloth from the table up: it needs trial.pick.enabled = true (or camera.source = \"replay\" for trials that start with the cloth held)",
+        );
+    }
     if cfg.camera.source == CameraSource::Sim {
         let sc = &cfg.sim.scene;
         for j in 0..2 {

@@ -17,6 +17,14 @@ fn steps_i_ii_need_a_camera_that_sees_the_table() {
 }
 
 #[test]
+fn the_simulated_camera_needs_steps_i_ii() {
+    let text = edited("[trial.pick]\n", "[trial.pick]\nenabled = false\n").replacen("that sees the table (camera.source = \"sim\" for now).\nenabled = true\n", "that sees the table (camera.source = \"sim\" for now).\n", 1);
+    let e = only_error(&text);
+    assert_eq!(e.key, "camera.source");
+    assert!(e.message.contains("it needs trial.pick.enabled = true"), "{}", e.message);
+}
+
+#[test]
 fn the_simulated_pile_must_lie_in_the_table_region() {
     let text = edited("pile_max_m = [0.15, 0.0]", "pile_max_m = [0.15, 0.3]");
     let e = only_error(&text);

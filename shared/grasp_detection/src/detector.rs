@@ -199,7 +199,9 @@ impl GraspDetector {
         }
         let (peaks_total, variant, model) = (found.peaks_total, found.variant, found.timings);
         if let Some(first) = self.dropped.iter().find(|d| matches!(d.reason, DropReason::NoDepth(_) | DropReason::NoLevelApproach)) {
-            tracing::warn!(dropped = self.dropped.len(), first = %first.reason, "grasp candidates without a pose");
+            // Per frame, and common on frames of the table or with holes in the depth: the
+            // drops travel with the detection (`cell detect`, the planner's record).
+            tracing::debug!(dropped = self.dropped.len(), first = %first.reason, "grasp candidates without a pose");
         }
         Ok(Detection {
             crop,

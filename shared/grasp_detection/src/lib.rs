@@ -8,6 +8,10 @@
 //! lowest edge point of the hanging cloth's point cloud). The inference process and `cell detect` both run
 //! this crate, so what `cell detect` prints is what the cell publishes.
 //!
+//! For steps i and ii, two model-free locators: [`table_pick()`] (the highest point
+//! of the cloth on the table, grasped from above) and [`hanging_lowest()`] (the
+//! lowest point of the cloth hanging from a gripper, grasped horizontally).
+//!
 //! ```no_run
 //! use grasp_detection::{CameraFrame, DetectorOptions, GraspDetector};
 //! # fn f(frame: CameraFrame<'_>) -> Result<(), grasp_inference::InferenceError> {
@@ -21,15 +25,21 @@
 
 mod camera_frame;
 mod candidate_message;
+mod cloth_cloud;
 mod depth_encoding;
 mod depth_lookup;
 mod detector;
 pub mod grasp_pose;
+mod hanging_lowest;
 mod point_cloud_grasp;
+mod table_pick;
 
 pub use camera_frame::{CameraFrame, FrameGeometry};
+pub use cloth_cloud::InvalidOption;
 pub use candidate_message::{candidates_message, field_channel, field_channel_ids};
 pub use depth_encoding::encode_depth;
 pub use depth_lookup::{DepthWindow, NoDepth, MAX_DEPTH_WINDOW_PX};
+pub use hanging_lowest::{hanging_lowest, HangingLowest, HangingLowestOptions, NoHangingLowest, HAND_CLEARANCE_M, MIN_APPROACH_HORIZONTAL};
 pub use point_cloud_grasp::{Approach, NoPointCloudGrasp, PointCloudDetection, PointCloudGrasp, PointCloudOptions};
+pub use table_pick::{table_pick, NoTablePick, TablePick, TablePickOptions, ELONGATION_RATIO};
 pub use detector::{Detection, DetectionTimings, DetectorOptions, DropReason, DroppedGrasp, GraspDetector, WorldCandidate};
