@@ -118,7 +118,8 @@ pub fn arms_only_config(dir: &Path) -> PathBuf {
         .replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n")
         .replace("name = \"planner\"\n", "name = \"planner\"\nenabled = false\n");
     // The reflex itself is tested on the simulated arm (fr3_hardware), not here.
-    let text = crate::tolerate_vm_stalls(text);
+    // No camera, so no steps i-ii: the cloth starts held (`cell up` asks for one grasp).
+    let text = crate::replay_camera(crate::tolerate_vm_stalls(text));
     let path = dir.join("cell.toml");
     std::fs::write(&path, text).expect("writing the test config");
     path

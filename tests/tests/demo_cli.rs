@@ -1,6 +1,7 @@
-//! `cell demo`, the README's main command, on the embedded default (replay camera on
-//! the shared samples, the shipped models, simulated arms): two trials run to an
-//! outcome each, with their steps, a summary, the run directory (its policy and
+//! `cell demo`, the README's main command, on the embedded default (simulated arms,
+//! the simulated camera's cloth on the table for steps i-ii, then the replay of the
+//! shared samples, the shipped models): two trials run to an outcome each, with all
+//! their steps, a summary, the run directory (its policy and
 //! item read back by `cell eval summary`); and a planner or inference process
 //! killed with SIGKILL mid-trial ends that trial with the reason (or the restarted
 //! process lets it go on) while the record keeps everything written before.
@@ -13,7 +14,7 @@ use std::time::{Duration, Instant};
 use cell_system_tests::{bin, unique_cell};
 use serde_json::Value;
 
-const STEPS: [&str; 5] = ["setup", "grasp", "close_gripper", "stretch", "capture"];
+const STEPS: [&str; 7] = ["setup", "pick", "regrasp", "grasp", "close_gripper", "stretch", "capture"];
 
 /// One cell at a time: two cells' four 1 kHz loops would share the two cores.
 static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -24,10 +25,12 @@ fn records(run_dir: &Path) -> Vec<Value> {
 
 fn check_trial(t: &Value) {
     let steps: Vec<&str> = t["steps"].as_array().unwrap().iter().map(|s| s["step"].as_str().unwrap()).collect();
-    assert!(!steps.is_empty() && STEPS.starts_with(&steps), "steps out of order: {steps:?}");
+    // Without steps i-ii (trial.pick.enabled = false) the setup goes straight to the grasp.
+    let all: Vec<&str> = if steps.len() > 1 && steps[1] == "grasp" { STEPS.into_iter().filter(|s| !["pick", "regrasp"].contains(s)).collect() } else { STEPS.to_vec() };
+    assert!(!steps.is_empty() && all.starts_with(&steps), "steps out of order: {steps:?}");
     match t["outcome"].as_str().unwrap() {
         "succeeded" => {
-            assert_eq!(steps, STEPS);
+            assert_eq!(steps, all);
             assert!(t["steps"].as_array().unwrap().iter().all(|s| s["ok"] == true));
             assert!(t["details"]["stretch"]["final_distance_m"].as_f64().unwrap() > t["details"]["stretch"]["start_distance_m"].as_f64().unwrap());
         }
@@ -72,6 +75,16 @@ fn demo_runs_two_trials_and_writes_the_run_directory() {
         let k = &t["trial"];
         let of_trial: Vec<&Value> = log.iter().filter(|r| r["trial"] == *k || r["report"]["trial"] == *k).collect();
         assert!(of_trial.iter().filter(|r| r["event"] == "step_end").all(|r| r["arms"]["left"]["q"].as_array().is_some_and(|q| q.len() == 7)), "{of_trial:?}");
+        // Steps i-ii: where the highest and the lowest point were found, and each motion.
+        let ok = |step: &str| t["steps"].as_array().unwrap().iter().any(|s| s["step"] == step && s["ok"] == true);
+        for (step, motions) in [("pick", 2), ("regrasp", 3)] {
+            if ok(step) {
+                let found = of_trial.iter().find(|r| r["event"] == "located" && r["step"] == step).unwrap_or_else(|| panic!("no {step} target in {of_trial:?}"));
+                assert!(found["target"]["position"][2].as_f64().unwrap() > 0.0, "{found}");
+                let done = of_trial.iter().filter(|r| r["event"] == "motion_done" && r["step"] == step).count();
+                assert_eq!(done, motions, "{step}'s motions in the record");
+            }
+        }
         if let Some(chosen) = of_trial.iter().find(|r| r["event"] == "grasp_chosen") {
             let lists: Vec<&&Value> = of_trial.iter().filter(|r| r["event"] == "candidates").collect();
             assert!(lists.iter().any(|l| l["frame_sequence"] == chosen["grasp"]["frame_sequence"]), "the chosen candidate's list is in the record");
@@ -147,8 +160,10 @@ fn kill_mid_grasp(process: &str) {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let runs = tempfile::tempdir().unwrap();
     let cell = unique_cell("demokill");
+    // Straight to the grasp step (no steps i-ii): the kill lands in the model's and the planner's step.
+    let config = cell_system_tests::shipped_config(runs.path(), cell_system_tests::replay_camera);
     let mut demo = Command::new(bin("cell"))
-        .args(["demo", "--trials", "1", "--json", "--name", &cell, "--runs-dir", runs.path().to_str().unwrap()])
+        .args(["demo", "--trials", "1", "--json", "--name", &cell, "--config", config.to_str().unwrap(), "--runs-dir", runs.path().to_str().unwrap()])
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use cell_contract::{ArmId, ArmMode, GraspAttemptState, GraspCandidates, HoldingMoveState, HoldingPose, MessageHeader};
+use cell_contract::{ArmId, ArmMode, ArmState, GraspAttemptState, GraspCandidates, HoldingMoveState, HoldingPose, MessageHeader};
 use cell_system_tests::{arms_only_config, unique_cell, ArmWatch, RunningCell};
 use motion_planner::benchmark_scene::{candidate, sheet_grasp, standard_grasps};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -148,7 +148,7 @@ fn the_shipped_cell_executes_a_grasp_the_model_detected() {
     // The whole shipped graph: replay camera (synthetic depth: the planner plans
     // without the cloth), inference with the shipped models, planner, both arms.
     let dir = tempfile::tempdir().unwrap();
-    let config = cell_system_tests::shipped_config(dir.path(), cell_system_tests::tolerate_vm_stalls);
+    let config = cell_system_tests::shipped_config(dir.path(), |t| cell_system_tests::replay_camera(cell_system_tests::tolerate_vm_stalls(t)));
     let mut cell = RunningCell::start(&unique_cell("planner-model"), &["--config", &config.display().to_string()]);
     let right = ArmWatch::start(&cell.name, ArmId::Right);
     let node = cell_ipc::CellNode::create(&cell.name, &format!("test-grasp-status-{}", std::process::id())).unwrap();
@@ -162,7 +162,9 @@ fn the_shipped_cell_executes_a_grasp_the_model_detected() {
             last = Some(*s);
         }
         let done = last.filter(|s| s.state == GraspAttemptState::Succeeded as u32);
-        if let (Some(chosen), Some(end)) = (done, right.latest().filter(|s| s.completed_trajectory_id != 0 && s.mode == ArmMode::Holding as u32)) {
+        // At rest: the impedance controller's last settling, slower on a loaded machine, is not a placement error.
+        let settled = |s: &ArmState| s.completed_trajectory_id != 0 && s.mode == ArmMode::Holding as u32 && s.dq.iter().all(|v| v.abs() < 0.01);
+        if let (Some(chosen), Some(end)) = (done, right.latest().filter(settled)) {
             break (end, chosen);
         }
         assert!(start.elapsed() < Duration::from_secs(40), "no grasp motion completed; planner status {:?}", last.map(|s| s.detail));
@@ -185,7 +187,7 @@ fn the_shipped_cell_executes_a_grasp_the_model_detected() {
 /// torque loops are tolerated (as in the other cells of this file).
 fn without_inference(dir: &Path) -> PathBuf {
     cell_system_tests::shipped_config(dir, |text| {
-        cell_system_tests::tolerate_vm_stalls(text).replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n")
+        cell_system_tests::replay_camera(cell_system_tests::tolerate_vm_stalls(text)).replace("name = \"inference\"\n", "name = \"inference\"\nenabled = false\n")
     })
 }
 

@@ -35,6 +35,9 @@ const AT_POSE_RAD: f64 = 0.05;
 const STRETCH_KEEPALIVE_NS: u64 = 50_000_000;
 /// The torque loops must start the stretch within this.
 const STRETCH_START_NS: u64 = 1_000_000_000;
+/// The setup repeats a gripper command not yet carried out this often (a grasp
+/// takes the Franka Hand about 1.5 s).
+const SETUP_GRIPPER_RESEND_NS: u64 = 3_000_000_000;
 /// Force and distance samples of the stretch in the record, this far apart.
 const STRETCH_SAMPLE_NS: u64 = 100_000_000;
 
@@ -173,8 +176,8 @@ pub struct Trial {
     /// Within steps i-ii: how far the step has come, and its pending request's id.
     phase: u32,
     request: u64,
-    /// Gripper commands the setup has sent, (left, right).
-    setup_sent: [bool; 2],
+    /// When the setup last sent each gripper's command, (left, right); 0 never.
+    setup_sent_ns: [u64; 2],
     /// Grippers steps i-ii closed, (left, right).
     pick_closed: [bool; 2],
     gripper_closed: bool,
@@ -201,7 +204,7 @@ impl Trial {
             steps: Vec::new(),
             phase: 0,
             request: 0,
-            setup_sent: [false; 2],
+            setup_sent_ns: [0; 2],
             pick_closed: [false; 2],
             gripper_closed: false,
             stretch_seen: [false; 2],
@@ -301,8 +304,10 @@ impl Trial {
         for (arm, s) in [(ArmId::Left, left), (ArmId::Right, right)] {
             let close = wanted[arm.index()];
             if (s.gripper_grasped != 0) != close {
-                if !self.setup_sent[arm.index()] {
-                    self.setup_sent[arm.index()] = true;
+                // Again now and then: a gripper process that was still starting missed it.
+                let sent = &mut self.setup_sent_ns[arm.index()];
+                if *sent == 0 || o.now_ns.saturating_sub(*sent) >= SETUP_GRIPPER_RESEND_NS {
+                    *sent = o.now_ns;
                     out.push(Action::Gripper { arm, close });
                 }
                 waiting = true;
