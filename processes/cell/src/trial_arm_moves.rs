@@ -12,8 +12,9 @@ use collision_world::CollisionWorld;
 use motion_planner::{plan_arm_move, ArmMoveGoal, Execution, TrajectoryExecution};
 use trial_sequencer::{MotionReport, MotionState, MoveGoal};
 
-/// A moving arm's state older than this ends the motion (its torque loop publishes at 1 kHz).
-const STATE_MAX_AGE_NS: u64 = 100_000_000;
+/// A moving arm's state older than this ends the motion: its torque loop publishes
+/// at 1 kHz, so this is a dead loop, not a VM stall (seen here up to ~100 ms).
+const STATE_MAX_AGE_NS: u64 = 500_000_000;
 
 pub struct TrialArmMoves {
     config: CellConfig,
@@ -52,9 +53,12 @@ impl TrialArmMoves {
             return;
         };
         let world = self.world.with_arms_at(&left.q, &right.q);
+        // Postures near where each arm works in steps i-ii: the right arm's home
+        // (gripper down, over the table), the left arm holding the cloth up.
+        // planner.q_desired is step iii's reach into the hanging cloth.
         let desired = match arm {
             ArmId::Left => self.config.holding.q_default,
-            ArmId::Right => self.config.planner.q_desired,
+            ArmId::Right => self.config.arms.right.q_start,
         };
         let goal = match goal {
             MoveGoal::Grasp(pose) => ArmMoveGoal::Grasp(*pose),

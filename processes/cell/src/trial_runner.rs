@@ -172,7 +172,7 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
         }
         // A trial that ended mid-motion: the keepalives stop, the arm stops.
         moves.abandon();
-        seen.locate = None;
+        (seen.locate, seen.located) = (None, None);
         let report = trial.report(clock::monotonic_ns());
         write_grasp_pose(run_dir, k, &report)?;
         if let Some(dir) = write_result_observation(run_dir, k, &report, &seen)? {

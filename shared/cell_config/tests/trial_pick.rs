@@ -26,7 +26,7 @@ fn the_simulated_camera_needs_steps_i_ii() {
 
 #[test]
 fn the_simulated_pile_must_lie_in_the_table_region() {
-    let text = edited("pile_max_m = [0.15, 0.0]", "pile_max_m = [0.15, 0.3]");
+    let text = edited("pile_max_m = [0.15, 0.12]", "pile_max_m = [0.15, 0.3]");
     let e = only_error(&text);
     assert_eq!(e.key, "sim.scene.pile_max_m[1]");
     assert!(e.message.contains("lies outside trial.pick.table_region_min_m[1]..table_region_max_m[1] = -0.4..0.15"), "{}", e.message);
@@ -38,10 +38,10 @@ fn pick_and_scene_values_are_checked() {
     let e = only_error(&text);
     assert_eq!(e.key, "trial.pick.hanging_radius_m");
     assert_eq!(e.line, Some(line_of(&text, "hanging_radius_m = 3.5")));
-    let text = edited("q_lift_right = [0.0, -0.372", "q_lift_right = [0.0, -2.372");
+    let text = edited("q_lift_right = [-0.001, -0.298", "q_lift_right = [-0.001, -2.298");
     let e = only_error(&text);
     assert_eq!(e.key, "trial.pick.q_lift_right[1]");
-    let text = edited("pile_height_m = [0.08, 0.14]", "pile_height_m = [0.14, 0.08]");
+    let text = edited("pile_height_m = [0.09, 0.14]", "pile_height_m = [0.14, 0.09]");
     assert_eq!(only_error(&text).key, "sim.scene.pile_height_m");
     let text = edited("particles = 40", "particles = 4");
     assert_eq!(only_error(&text).key, "sim.scene.particles");

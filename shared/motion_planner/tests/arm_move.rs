@@ -28,19 +28,19 @@ fn the_right_arm_reaches_down_to_the_pile_and_up_to_the_lift() {
     let cfg = config();
     let (left, right) = (cfg.holding.q_default, cfg.arms.right.q_start);
     let world = CollisionWorld::from_config(&cfg).with_arms_at(&left, &right);
-    let top = grasp([0.0, -0.12, 0.11], -Vector3::z(), Vector3::x());
-    let plan = plan_arm_move(&world, &cfg.planner, ArmId::Right, &cfg.planner.q_desired, &ArmMoveGoal::Grasp(top), &right).unwrap_or_else(|e| panic!("{e}"));
+    let top = grasp([0.0, 0.0, 0.11], -Vector3::z(), Vector3::x());
+    let plan = plan_arm_move(&world, &cfg.planner, ArmId::Right, &right, &ArmMoveGoal::Grasp(top), &right).unwrap_or_else(|e| panic!("{e}"));
     let end = plan.waypoints.last().unwrap();
     let tcp = tcp_world(&cfg, ArmId::Right, end);
     // The TCP goes grasp_depth_m into the pile, pointing down.
-    assert!((tcp.translation.vector - Vector3::new(0.0, -0.12, 0.11 - cfg.planner.grasp_depth_m)).norm() < 1e-3, "{tcp}");
+    assert!((tcp.translation.vector - Vector3::new(0.0, 0.0, 0.11 - cfg.planner.grasp_depth_m)).norm() < 1e-3, "{tcp}");
     assert!((tcp.rotation * Vector3::z() + Vector3::z()).norm() < 1e-3);
     let world = CollisionWorld::from_config(&cfg).with_arms_at(&left, end);
-    let lift = plan_arm_move(&world, &cfg.planner, ArmId::Right, &cfg.planner.q_desired, &ArmMoveGoal::Joints(cfg.trial.pick.q_lift_right), end).unwrap_or_else(|e| panic!("{e}"));
+    let lift = plan_arm_move(&world, &cfg.planner, ArmId::Right, &right, &ArmMoveGoal::Joints(cfg.trial.pick.q_lift_right), end).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(plan.points.first().unwrap().q, right, "starts where the arm is");
     assert_eq!(*lift.waypoints.last().unwrap(), cfg.trial.pick.q_lift_right);
     let lifted = tcp_world(&cfg, ArmId::Right, &cfg.trial.pick.q_lift_right);
-    assert!((lifted.translation.vector - Vector3::new(0.0, -0.15, 0.75)).norm() < 0.01, "q_lift_right holds the TCP at {}", lifted.translation.vector);
+    assert!((lifted.translation.vector - Vector3::new(0.0, -0.20, 0.80)).norm() < 0.01, "q_lift_right holds the TCP at {}", lifted.translation.vector);
 }
 
 #[test]
@@ -52,10 +52,10 @@ fn the_left_arm_grasps_the_hanging_lowest_point_from_above_its_side() {
     // degrees down from the left arm's side it reaches low corners too.
     let approach = Vector3::new(0.0, -1.0, -1.0).normalize();
     for z in [0.15, 0.25, 0.35, 0.45] {
-        let lowest = grasp([0.0, -0.15, z], approach, Vector3::x());
+        let lowest = grasp([0.0, -0.20, z], approach, Vector3::x());
         let plan = plan_arm_move(&world, &cfg.planner, ArmId::Left, &cfg.holding.q_default, &ArmMoveGoal::Grasp(lowest), &left).unwrap_or_else(|e| panic!("z {z}: {e}"));
         let tcp = tcp_world(&cfg, ArmId::Left, plan.waypoints.last().unwrap());
-        assert!((tcp.translation.vector - (Vector3::new(0.0, -0.15, z) + approach * cfg.planner.grasp_depth_m)).norm() < 1e-3, "{tcp}");
+        assert!((tcp.translation.vector - (Vector3::new(0.0, -0.20, z) + approach * cfg.planner.grasp_depth_m)).norm() < 1e-3, "{tcp}");
     }
 }
 
@@ -68,4 +68,5 @@ fn an_unreachable_grasp_says_why() {
     let e = plan_arm_move(&world, &cfg.planner, ArmId::Right, &cfg.planner.q_desired, &ArmMoveGoal::Grasp(far), &right).unwrap_err();
     assert!(e.starts_with("out of reach: 1.0"), "{e}");
 }
+
 

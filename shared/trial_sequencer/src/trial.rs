@@ -203,7 +203,9 @@ impl Trial {
             entered: false,
             steps: Vec::new(),
             phase: 0,
-            request: 0,
+            // Request ids unique across trials: an answer the runner kept from the
+            // trial before never counts for this one.
+            request: trial_id << 32,
             setup_sent_ns: [0; 2],
             pick_closed: [false; 2],
             gripper_closed: false,

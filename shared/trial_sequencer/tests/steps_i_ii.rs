@@ -174,3 +174,15 @@ fn a_step_i_motion_that_never_ends_times_out() {
     let TrialState::Failed { step: Step::Pick, reason } = trial.state() else { panic!("{:?}", trial.state()) };
     assert!(reason.contains("pick did not finish within 20000 ms"), "{reason}");
 }
+
+#[test]
+fn an_answer_kept_from_the_trial_before_does_not_count() {
+    let mut rig = Rig::new();
+    let mut first = Trial::new(1, &rig.cfg, TIMEOUTS, rig.now);
+    let old = start_pick(&mut rig, &mut first);
+    rig.found(old, 0.1);
+    let mut second = Trial::new(2, &rig.cfg, TIMEOUTS, rig.now);
+    let new = start_pick(&mut rig, &mut second);
+    assert_ne!(new, old);
+    assert!(rig.tick(&mut second, 10).is_empty(), "trial 1's search result is not trial 2's");
+}
