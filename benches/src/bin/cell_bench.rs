@@ -8,6 +8,7 @@
 //! | detection_timing | the inference process's stages, frame to world candidates, shipped models |
 //! | ik_timing | analytical IK and the q7 sweep, against forward kinematics |
 //! | planner_timing | collision checks, Algorithm 1's filter, RRT-Connect |
+//! | scene_timing | the simulated camera's render and steps i-ii's searches, against copying a replayed frame |
 //!
 //!     cell bench [--quick] [--json] [--out FILE]
 //!
@@ -118,6 +119,22 @@ fn benches() -> Vec<Bench> {
                     f(&r["filter_64_candidates_q7_5deg_ms"]),
                     f(&r["rrt_median_ms"]),
                     r["rrt_goals_planned"]
+                )
+            },
+        },
+        Bench {
+            name: "scene_timing",
+            quick: args(&["--quick"]),
+            full: Vec::new(),
+            headline: |r| {
+                let ms = |key: &str| f(&r[key]["median_us"]) / 1000.0;
+                format!(
+                    "simulated camera: render pile {:.1} ms = {:.1} x copying a replayed frame, hanging {:.1} ms; search highest {:.1} ms, lowest {:.1} ms",
+                    ms("render_pile_us"),
+                    f(&r["render_pile_over_copy"]),
+                    ms("render_hanging_us"),
+                    ms("table_pick_us"),
+                    ms("hanging_lowest_us")
                 )
             },
         },

@@ -11,6 +11,11 @@ mod eval_summary;
 mod detect;
 mod detection_overlay;
 mod ik;
+mod judge;
+mod judge_log;
+mod judge_pairs;
+mod judge_server;
+mod judge_sources;
 mod down;
 mod holding_arm;
 mod live_view;
@@ -182,6 +187,12 @@ enum Command {
     Eval {
         #[command(subcommand)]
         command: EvalCommand,
+    },
+    /// Blind pairwise judging of models' predicted grasps in a local web page, into
+    /// the CSV `cell eval elo` fits.
+    Judge {
+        #[command(subcommand)]
+        command: judge::JudgeCommand,
     },
     /// The records of `cell demo` runs, read back from their trials.jsonl.
     Runs {
@@ -367,6 +378,7 @@ fn main() -> ExitCode {
         Command::Eval { command: EvalCommand::Summary { runs, measure, compare, plots, json } } => {
             eval_summary::run(&eval_summary::SummaryRequest { runs, measure, compare, plots, json })
         }
+        Command::Judge { command } => judge::run(command),
         Command::Runs { command: RunsCommand::List { runs_dir, json } } => runs::list(&runs_dir, json),
         Command::Runs { command: RunsCommand::Show { run_dir, json } } => runs::show(&run_dir, json),
         Command::Bench { args } => run_bench(&args),
