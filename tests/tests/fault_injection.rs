@@ -211,7 +211,7 @@ fn the_cell_survives_random_process_faults_during_trials() {
     let failed_reasons: BTreeMap<String, usize> = ends
         .iter()
         .filter(|e| e["report"]["outcome"] == "failed")
-        .map(|e| e["report"]["reason"].as_str().unwrap_or("").chars().take(48).collect::<String>())
+        .map(|e| e["report"]["reason"].as_str().unwrap_or("").chars().take(160).collect::<String>())
         .fold(BTreeMap::new(), |mut m, r| {
             *m.entry(r).or_insert(0) += 1;
             m

@@ -42,7 +42,7 @@ pub fn locate(target: LocateTarget, frame: &CameraFrame<'_>, sequence: u64, conf
         LocateTarget::HangingLowest => {
             let options = HangingLowestOptions {
                 radius_m: pick.hanging_radius_m,
-                min_height_m: pick.min_height_m,
+                min_height_m: pick.hanging_min_height_m,
                 table_top_z_m: TABLE_TOP_Z_M,
                 pixel_stride: pick.pixel_stride as usize,
                 bottom_band_m: 0.01,

@@ -839,6 +839,7 @@ fn trial(c: &mut Checker, cfg: &CellConfig) {
     c.range_f("trial.pick.min_height_m", p.min_height_m, 0.002, 0.1, "metres");
     fr3_joints(c, "trial.pick.q_lift_right", &p.q_lift_right);
     c.range_f("trial.pick.hanging_radius_m", p.hanging_radius_m, 0.05, 1.0, "metres");
+    c.range_f("trial.pick.hanging_min_height_m", p.hanging_min_height_m, 0.02, 0.5, "metres");
     c.range_i("trial.pick.pixel_stride", p.pixel_stride, 1, 16, "pixels");
     if p.enabled && cfg.camera.source != CameraSource::Sim {
         c.push(

@@ -34,6 +34,9 @@ pub struct PickConfig {
     /// Metres, 0.05..=1: the hanging cloth is looked for within this horizontal
     /// distance of the right gripper (step ii).
     pub hanging_radius_m: f64,
+    /// Metres, 0.02..=0.5: in step ii, points lower than this above the table are
+    /// the table or cloth lying on it, not the hanging cloth's lowest point.
+    pub hanging_min_height_m: f64,
     /// Every n-th pixel of the frame is looked at, 1..=16.
     pub pixel_stride: u32,
 }
