@@ -17,7 +17,7 @@ use cell_benches::stats::Summary;
 use grasp_detection::{hanging_lowest, table_pick, CameraFrame, FrameGeometry, HangingLowestOptions, TablePickOptions};
 use nalgebra::{Point3, Vector3};
 use serde_json::json;
-use sim_scene::{ClothScene, Gripper, SceneCamera, SceneSettings};
+use sim_scene::{scene_camera, scene_settings, ClothScene, Gripper};
 
 fn time_ns(rounds: usize, mut f: impl FnMut()) -> Vec<u64> {
     f();
@@ -38,20 +38,9 @@ fn main() -> anyhow::Result<()> {
     let quick = std::env::args().any(|a| a == "--quick");
     let rounds = if quick { 3 } else { 30 };
     let cfg = cell_config::load_embedded_default().map_err(|e| anyhow::anyhow!("{e}"))?.config;
-    let s = &cfg.sim.scene;
-    let settings = SceneSettings {
-        cloth_size_m: s.cloth_size_m,
-        particles: s.particles as usize,
-        pile_min_m: s.pile_min_m,
-        pile_max_m: s.pile_max_m,
-        pile_height_m: s.pile_height_m,
-        grasp_radius_m: s.grasp_radius_m,
-        ..SceneSettings::default()
-    };
-    let i = &cfg.camera.intrinsics;
-    let (width, height) = (cfg.camera.width as usize, cfg.camera.height as usize);
-    let camera = SceneCamera { width, height, fx: i.fx, fy: i.fy, cx: i.cx, cy: i.cy, world_from_camera: cfg.camera.pose_in_world.to_isometry() };
-    let mut scene = ClothScene::new(settings, cfg.sim.seed).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (camera, i) = (scene_camera(&cfg), &cfg.camera.intrinsics);
+    let (width, height) = (camera.width, camera.height);
+    let mut scene = ClothScene::new(scene_settings(&cfg), cfg.sim.seed).map_err(|e| anyhow::anyhow!("{e}"))?;
     let (mut rgb, mut depth) = (vec![0u8; width * height * 3], vec![0f32; width * height]);
     let (replayed_rgb, replayed_depth) = (vec![7u8; width * height * 3], vec![1.5f32; width * height]);
 

@@ -42,6 +42,7 @@
 //! splats without lens distortion, noise or the ZED's stereo-matching artefacts.
 
 mod camera;
+mod cell_description;
 mod drape;
 mod error;
 mod grid;
@@ -51,6 +52,7 @@ mod scene;
 mod settings;
 
 pub use camera::SceneCamera;
+pub use cell_description::{scene_camera, scene_settings};
 pub use error::{SceneError, SettingViolation};
 pub use scene::{ClothHold, ClothScene, Gripper};
 pub use settings::SceneSettings;

@@ -10,7 +10,7 @@ use cell_contract::transform_conversion::{isometry_to_transform, transform_to_is
 use cell_contract::{split_payload_mut, ArmId, ArmState, CameraIntrinsics, DepthSource, FixedString, FrameHeader, FrameLayout};
 use cell_ipc::{ArmStateSubscriber, CellNode};
 use nalgebra::{Isometry3, Point3};
-use sim_scene::{ClothHold, ClothScene, Gripper, SceneCamera, SceneSettings};
+use sim_scene::{scene_camera, scene_settings, ClothHold, ClothScene, Gripper, SceneCamera};
 
 pub struct SimSource {
     scene: ClothScene,
@@ -26,31 +26,9 @@ pub struct SimSource {
 
 impl SimSource {
     pub fn open(node: &CellNode, config: &CellConfig) -> anyhow::Result<Self> {
-        let s = &config.sim.scene;
-        let pick = &config.trial.pick;
-        let settings = SceneSettings {
-            cloth_size_m: s.cloth_size_m,
-            particles: s.particles as usize,
-            pile_min_m: s.pile_min_m,
-            pile_max_m: s.pile_max_m,
-            pile_height_m: s.pile_height_m,
-            grasp_radius_m: s.grasp_radius_m,
-            table_top_z_m: 0.0,
-            table_min_m: [pick.table_region_min_m[0].min(-0.6), pick.table_region_min_m[1].min(-1.0)],
-            table_max_m: [pick.table_region_max_m[0].max(0.6), pick.table_region_max_m[1].max(1.0)],
-        };
-        let scene = ClothScene::new(settings, config.sim.seed).map_err(|e| anyhow::anyhow!("[sim.scene]: {e}"))?;
-        let i = &config.camera.intrinsics;
+        let scene = ClothScene::new(scene_settings(config), config.sim.seed).map_err(|e| anyhow::anyhow!("[sim.scene]: {e}"))?;
         let layout = FrameLayout::new(config.camera.width, config.camera.height);
-        let camera = SceneCamera {
-            width: layout.width as usize,
-            height: layout.height as usize,
-            fx: i.fx,
-            fy: i.fy,
-            cx: i.cx,
-            cy: i.cy,
-            world_from_camera: config.camera.pose_in_world.to_isometry(),
-        };
+        let camera = scene_camera(config);
         camera.validate().map_err(|e| anyhow::anyhow!("[camera] for the simulated camera: {e}"))?;
         let world_from_base = [config.arms.left.base.to_isometry(), config.arms.right.base.to_isometry()];
         let start = [config.arms.left.q_start, config.arms.right.q_start];
