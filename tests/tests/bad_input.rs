@@ -79,8 +79,10 @@ fn the_camera_skips_a_bad_sample_and_keeps_publishing() {
     let cell = unique_cell("skip");
     let node = CellNode::create(&cell, "test-subscriber").unwrap();
     let subscriber = node.frame_subscriber(&ServiceQos::frame(3, 2)).unwrap();
+    // The replay from the first frame (the shipped simulated camera replays only once the cloth is regrasped).
+    let config = cell_system_tests::shipped_config(tmp.path(), cell_system_tests::replay_camera);
     let mut camera = Command::new(bin("cell-camera"))
-        .args(["--name", &cell, "--replay-dir", tmp.path().to_str().unwrap(), "--rate-hz", "30"])
+        .args(["--name", &cell, "--config", config.to_str().unwrap(), "--replay-dir", tmp.path().to_str().unwrap(), "--rate-hz", "30"])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();

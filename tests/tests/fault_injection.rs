@@ -32,6 +32,11 @@ use serde_json::Value;
 
 const VICTIMS: [&str; 3] = ["camera", "inference", "planner"];
 
+/// One cell at a time: beside the 100-injection run, a second cell's processes
+/// (and its four 1 kHz loops) starve this 2-core machine, and what a test waits for
+/// (a process's last words reaching its supervisor) arrives late.
+static SERIAL: Mutex<()> = Mutex::new(());
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Fault {
     Kill,
@@ -115,6 +120,7 @@ fn inject(status: &mut StatusWatch, fault: Fault, victim: &str, stop: Duration) 
 
 #[test]
 fn the_cell_survives_random_process_faults_during_trials() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let seed = std::env::var("FAULT_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or_else(|| {
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.as_nanos() as u64)
     });
@@ -269,6 +275,7 @@ fn config_with_own_models(dir: &Path) -> (PathBuf, PathBuf) {
 
 #[test]
 fn a_model_file_that_disappears_keeps_inference_restarting_with_the_reason_until_it_is_back() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     cell_ipc::iceoryx2::prelude::set_log_level(cell_ipc::iceoryx2::prelude::LogLevel::Error);
     let dir = tempfile::tempdir().unwrap();
     let (config, dense) = config_with_own_models(dir.path());
@@ -307,6 +314,7 @@ const SHM_INNER: &str = "CELL_TEST_SHM_FULL_INNER";
 
 #[test]
 fn a_nearly_full_dev_shm_keeps_the_camera_restarting_with_the_reason_until_space_is_back() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     if std::env::var_os(SHM_INNER).is_some() {
         return shm_full_inside_namespace();
     }

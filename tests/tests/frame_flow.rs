@@ -15,7 +15,11 @@ const RUN: Duration = Duration::from_secs(30);
 #[test]
 fn replayed_frames_reach_other_processes_zero_copy_without_gaps() {
     let name = unique_cell("flow");
-    let mut cell = RunningCell::start(&name, &[]);
+    // The replay from the first frame: the shipped simulated camera renders the
+    // table until steps i-ii have run, which `cell up` does not.
+    let dir = tempfile::tempdir().unwrap();
+    let config = cell_system_tests::shipped_config(dir.path(), cell_system_tests::replay_camera);
+    let mut cell = RunningCell::start(&name, &["--config", config.to_str().unwrap()]);
     let initial = cell.wait_all_running(Duration::from_secs(30));
 
     let node = CellNode::create(&name, "test-subscriber").unwrap();
