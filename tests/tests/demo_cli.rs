@@ -94,6 +94,10 @@ fn demo_runs_two_trials_and_writes_the_run_directory() {
         }
         if t["outcome"] == "succeeded" {
             assert!(of_trial.iter().any(|r| r["event"] == "stretch_sample" && r["force_n"][1].as_f64().is_some()), "no stretch samples");
+        } else {
+            // A failed trial sends the right arm home (or says why it could not).
+            let home = of_trial.iter().find(|r| r["event"] == "safe_pose").unwrap_or_else(|| panic!("no safe_pose after a failed trial: {of_trial:?}"));
+            assert!(!home["outcome"].as_str().unwrap().is_empty());
         }
         let grasp = run_dir.join(format!("trial_{:03}/grasp_pose.json", t["trial"].as_u64().unwrap()));
         if t["details"]["grasp"].is_object() {
@@ -191,4 +195,8 @@ fn kill_mid_grasp(process: &str) {
     let after = records(&run_dir);
     assert_eq!(&after[..before.len()], &before[..]);
     assert!(after[before.len()..].iter().any(|r| r["event"] == "trial_end"), "the trial's end is not in the record");
+    if trial["outcome"] == "failed" {
+        let home = after.iter().find(|r| r["event"] == "safe_pose").expect("a failed trial sends the right arm home");
+        println!("right arm home after the failed trial: {}", home["outcome"]);
+    }
 }

@@ -15,9 +15,10 @@
 //! (its gripper closes on it in the setup), where the ICRA 2024 samples begin.
 //!
 //! A failed trial leaves the arms holding where they are (the torque loops hold on
-//! their own). In steps i-ii it opens the grippers it closed (the trial is over;
-//! the cloth goes back onto the table); later, the right gripper opens only if it
-//! closed on the cloth, which the left arm still holds.
+//! their own) and the runner then sends the right arm home. In steps i-ii it opens
+//! the grippers it closed (the trial is over; the cloth goes back onto the table);
+//! later, the right gripper opens only if it closed on the cloth, which the left
+//! arm still holds.
 
 use cell_config::{CellConfig, TrialConfig};
 use cell_contract::{arm_faults, commander_flags, ArmId, ArmMode, ArmState, GraspAttemptState, GraspAttemptStatus, HoldingPose, StretchParams};
