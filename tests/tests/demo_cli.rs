@@ -4,7 +4,8 @@
 //! their steps, a summary, the run directory (its policy and
 //! item read back by `cell eval summary`); and a planner or inference process
 //! killed with SIGKILL mid-trial ends that trial with the reason (or the restarted
-//! process lets it go on) while the record keeps everything written before.
+//! process lets it go on) while the record keeps everything written before; a
+//! stretch cut short stops both arms, and the right arm still goes home.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -199,4 +200,35 @@ fn kill_mid_grasp(process: &str) {
         let home = after.iter().find(|r| r["event"] == "safe_pose").expect("a failed trial sends the right arm home");
         println!("right arm home after the failed trial: {}", home["outcome"]);
     }
+}
+
+#[test]
+fn a_stretch_cut_short_stops_both_arms_and_the_right_arm_still_goes_home() {
+    // The stretch's step timeout ends the trial while both arms stretch: their
+    // keepalives end with it. Without a stop they would latch command_timeout and
+    // the right arm could not be commanded home.
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let runs = tempfile::tempdir().unwrap();
+    let config = cell_system_tests::shipped_config(runs.path(), |text| {
+        let text = cell_system_tests::tolerate_vm_stalls(cell_system_tests::replay_camera(text));
+        assert_eq!(text.matches("stretch_timeout_ms = 60000").count(), 1, "test setup");
+        text.replacen("stretch_timeout_ms = 60000", "stretch_timeout_ms = 300", 1)
+    });
+    let out = Command::new(bin("cell"))
+        .args(["demo", "--trials", "1", "--json", "--name", &unique_cell("demostop"), "--config", config.to_str().unwrap(), "--runs-dir", runs.path().to_str().unwrap()])
+        .stderr(Stdio::null())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    let report: Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let trial = &report["trials"][0];
+    assert_eq!((trial["outcome"].as_str(), trial["failed_step"].as_str()), (Some("failed"), Some("stretch")), "{trial}");
+    let log = records(Path::new(report["run_dir"].as_str().unwrap()));
+    let stopped = log.iter().find(|r| r["event"] == "arms_stopped").unwrap_or_else(|| panic!("no arms_stopped in {log:?}"));
+    assert_eq!((stopped["arms"]["left"].as_str(), stopped["arms"]["right"].as_str()), (Some("stopped; holding"), Some("stopped; holding")), "{stopped}");
+    let home = log.iter().find(|r| r["event"] == "safe_pose").unwrap_or_else(|| panic!("no safe_pose in {log:?}"));
+    assert_eq!(home["outcome"], "reached", "{home}");
+    let end = log.iter().position(|r| r["event"] == "trial_end").unwrap();
+    assert!(end < log.iter().position(|r| r["event"] == "arms_stopped").unwrap());
 }

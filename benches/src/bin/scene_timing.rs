@@ -40,7 +40,7 @@ fn main() -> anyhow::Result<()> {
     let cfg = cell_config::load_embedded_default().map_err(|e| anyhow::anyhow!("{e}"))?.config;
     let (camera, i) = (scene_camera(&cfg), &cfg.camera.intrinsics);
     let (width, height) = (camera.width, camera.height);
-    let mut scene = ClothScene::new(scene_settings(&cfg), cfg.sim.seed).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut scene = ClothScene::new(scene_settings(&cfg).map_err(anyhow::Error::msg)?, cfg.sim.seed).map_err(|e| anyhow::anyhow!("{e}"))?;
     let (mut rgb, mut depth) = (vec![0u8; width * height * 3], vec![0f32; width * height]);
     let (replayed_rgb, replayed_depth) = (vec![7u8; width * height * 3], vec![1.5f32; width * height]);
 

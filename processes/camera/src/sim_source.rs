@@ -26,7 +26,7 @@ pub struct SimSource {
 
 impl SimSource {
     pub fn open(node: &CellNode, config: &CellConfig) -> anyhow::Result<Self> {
-        let scene = ClothScene::new(scene_settings(config), config.sim.seed).map_err(|e| anyhow::anyhow!("[sim.scene]: {e}"))?;
+        let scene = ClothScene::new(scene_settings(config).map_err(anyhow::Error::msg)?, config.sim.seed).map_err(|e| anyhow::anyhow!("[sim.scene]: {e}"))?;
         let layout = FrameLayout::new(config.camera.width, config.camera.height);
         let camera = scene_camera(config);
         camera.validate().map_err(|e| anyhow::anyhow!("[camera] for the simulated camera: {e}"))?;

@@ -6,7 +6,8 @@
 //! keepalives), appends every record to the run log (with the candidate lists seen
 //! during the grasp step), keeps each trial's result frame as
 //! `trial_NNN/observation_result/` in the dataset's format (for `cell coverage`),
-//! prints each step as it ends, and after a failed trial sends the right arm home.
+//! prints each step as it ends, stops an arm still moving when a trial ends, and
+//! after a failed trial sends the right arm home ([`safe_pose`]).
 //!
 //! Between two trials the simulated cell is reset: the runner restarts both torque
 //! loops (SIGTERM; the supervisor starts them again), so each trial begins with the
@@ -36,12 +37,10 @@ use trial_sequencer::{Action, FrameSeen, LocateTarget, Located, Observations, Ru
 
 use crate::trial_arm_moves::TrialArmMoves;
 
+mod safe_pose;
+
 const TICK: Duration = Duration::from_millis(10);
 const RESET_TIMEOUT: Duration = Duration::from_secs(30);
-/// The right arm's way home after a failed trial, planning and motion.
-const SAFE_POSE_TIMEOUT: Duration = Duration::from_secs(30);
-/// The right arm counts as home within this, per joint, radians.
-const AT_HOME_RAD: f64 = 0.02;
 const SIM_RESET_PROCESSES: [&str; 2] = ["torque_loop_left", "torque_loop_right"];
 /// Candidates of each list seen during the grasp step that the record keeps, best first.
 const RECORDED_CANDIDATES: usize = 8;
@@ -174,8 +173,7 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
             printed = trial.steps().len();
             std::thread::sleep(TICK);
         }
-        // A trial that ended mid-motion: the keepalives stop, the arm stops.
-        moves.abandon();
+        safe_pose::arms_to_rest(ports, &mut seen, &mut moves, k, &mut log)?;
         (seen.locate, seen.located) = (None, None);
         let report = trial.report(clock::monotonic_ns());
         write_grasp_pose(run_dir, k, &report)?;
@@ -184,7 +182,7 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
         }
         seen.result = None;
         if report["outcome"] == "failed" {
-            right_arm_home(config, ports, &mut seen, &mut moves, k, &mut log, stop)?;
+            safe_pose::right_arm_home(config, ports, &mut seen, &mut moves, k, &mut log, stop)?;
         }
         reports.push(report);
     }
@@ -336,47 +334,6 @@ fn send_trial(ports: &Ports, sequence: &mut u64, trial_id: u64, kind: TrialComma
 }
 
 /// Restarts the simulated arms and waits until both run again under new pids.
-/// After a failed trial the right arm goes back to its home (`q_start`), clear of
-/// the cloth, the table and the camera's view; the left arm holds on (it may hold
-/// the cloth). A faulted arm is left as it is: it needs an operator's clear first.
-fn right_arm_home(config: &CellConfig, ports: &Ports, seen: &mut Seen, moves: &mut TrialArmMoves, trial: u64, log: &mut RunLog, stop: &AtomicBool) -> anyhow::Result<()> {
-    let home = config.arms.right.q_start;
-    let deadline = Instant::now() + SAFE_POSE_TIMEOUT;
-    // A motion the trial stopped ends first: the torque loop takes a new one only while it holds.
-    let outcome = loop {
-        observe_arms(ports, seen)?;
-        match seen.arms[ArmId::Right.index()] {
-            Some(s) if s.fault_flags != 0 => break "not moved: the right arm has latched faults".to_owned(),
-            Some(s) if (0..7).all(|j| (s.q[j] - home[j]).abs() < AT_HOME_RAD) => break "already home".to_owned(),
-            Some(s) if s.mode == cell_contract::ArmMode::Holding as u32 => break move_home(ports, seen, moves, trial, &home, deadline, stop)?,
-            _ if Instant::now() > deadline || stop.load(Ordering::Acquire) => break "not moved: the right arm did not come to hold".to_owned(),
-            _ => std::thread::sleep(TICK),
-        }
-    };
-    println!("trial {trial}: right arm home: {outcome}");
-    log.append(&json!({ "event": "safe_pose", "trial": trial, "arm": "right", "pose": "arms.right.q_start", "outcome": outcome }))?;
-    Ok(())
-}
-
-fn move_home(ports: &Ports, seen: &mut Seen, moves: &mut TrialArmMoves, trial: u64, home: &[f64; 7], deadline: Instant, stop: &AtomicBool) -> anyhow::Result<String> {
-    // Beyond the trial's own request ids (trial << 32 counting up).
-    let request = (trial << 32) | 0xffff_ffff;
-    moves.start(request, ArmId::Right, &trial_sequencer::MoveGoal::Joints(*home), &seen.arms, &ports.trajectories, &ports.commands);
-    loop {
-        observe_arms(ports, seen)?;
-        moves.tick(&seen.arms, &ports.commands);
-        match moves.report().map(|r| &r.state) {
-            Some(trial_sequencer::MotionState::Reached) => return Ok("reached".into()),
-            Some(trial_sequencer::MotionState::Failed(reason)) => return Ok(format!("not reached: {reason}")),
-            _ if Instant::now() > deadline || stop.load(Ordering::Acquire) => {
-                moves.abandon();
-                return Ok(format!("not reached within {SAFE_POSE_TIMEOUT:?}"));
-            }
-            _ => std::thread::sleep(TICK),
-        }
-    }
-}
-
 fn reset_simulated_arms(ports: &Ports, seen: &mut Seen, stop: &AtomicBool) -> anyhow::Result<()> {
     let deadline = Instant::now() + RESET_TIMEOUT;
     let pids = |ports: &Ports| -> anyhow::Result<Option<[u32; 2]>> {

@@ -79,7 +79,7 @@ fn run(args: Args) -> anyhow::Result<()> {
             match command.validate() {
                 Ok(TrialCommandKind::Grasp) if attempt.as_ref().map(TrialAttempt::trial_id) != Some(command.trial_id) => {
                     tracing::info!(trial = command.trial_id, "grasp attempt requested");
-                    attempt = Some(TrialAttempt::new(command.trial_id, config.planner.clone(), &config.holding, clock::monotonic_ns()));
+                    attempt = Some(TrialAttempt::new(command.trial_id, config.planner.clone(), &config.holding, clock::monotonic_ns(), command.header.stamp_monotonic_ns));
                 }
                 Ok(TrialCommandKind::Grasp) => {}
                 Ok(TrialCommandKind::Abort) => {

@@ -37,7 +37,7 @@ pub use schema::{
     ArmBackend, ArmConfig, ArmsConfig, CameraConfig, CameraSource, CellConfig, CellSection,
     ClothConfig, SceneConfig, PickConfig, FrameQos, HealthQos, HoldingConfig, InferenceConfig, GraspPolicy, PointCloudApproach, PointCloudPolicyConfig, Intrinsics, Pose, ProcessConfig, QosConfig,
     RealtimeConfig, ReplayConfig, SimConfig, StretchConfig, SupervisorConfig, TorqueLoopConfig,
-    BoxObstacle, ClothObstacleConfig, PlannerConfig, TrialConfig, WorldConfig,
+    BoxObstacle, ClothObstacleConfig, PlannerConfig, TableTop, TrialConfig, WorldConfig, TABLE_BOX,
 };
 pub use services::{is_known_service, FRAME_SERVICE, HEALTH_SERVICE, KNOWN_SERVICES};
 pub use validate::{validate, Violation, EXTERNAL_INPUT_SERVICES, SUPERVISOR_SERVICES};

@@ -847,6 +847,9 @@ fn trial(c: &mut Checker, cfg: &CellConfig) {
             format!("trial.pick.enabled = true needs a camera that sees the table: camera.source = \"sim\" (it is {:?}); or set trial.pick.enabled = false", cfg.camera.source),
         );
     }
+    if p.enabled {
+        table_for_pick(c, cfg);
+    }
     if cfg.camera.source == CameraSource::Sim && !p.enabled {
         c.push(
             "camera.source",
@@ -865,6 +868,39 @@ fn trial(c: &mut Checker, cfg: &CellConfig) {
                     ),
                 );
             }
+        }
+    }
+}
+
+/// Steps i-ii search the cloth on the `table` box's top face: it must be there,
+/// level, and under all of step i's region.
+fn table_for_pick(c: &mut Checker, cfg: &CellConfig) {
+    let Some(i) = cfg.world.boxes.iter().position(|b| b.name == crate::TABLE_BOX) else {
+        c.push("world.box", format!("trial.pick.enabled = true needs a [[world.box]] named {:?}: steps i-ii search the cloth on its top face", crate::TABLE_BOX));
+        return;
+    };
+    if !cfg.world.boxes[i].size_m.iter().all(|v| *v > 0.0) {
+        return; // reported with the box
+    }
+    let [roll, pitch, _] = cfg.world.boxes[i].pose.euler_xyz;
+    if roll != 0.0 || pitch != 0.0 {
+        c.push(
+            format!("world.box[{i}].pose.euler_xyz"),
+            format!("world.box[{i}].pose.euler_xyz = [{roll}, {pitch}, ..]: the {:?} box must be level (roll = pitch = 0) for steps i-ii", crate::TABLE_BOX),
+        );
+        return;
+    }
+    let Some(top) = cfg.world.table_top() else { return };
+    let p = &cfg.trial.pick;
+    for j in 0..2 {
+        if p.table_region_min_m[j] < top.min_xy_m[j] - 1e-9 || p.table_region_max_m[j] > top.max_xy_m[j] + 1e-9 {
+            c.push(
+                format!("trial.pick.table_region_max_m[{j}]"),
+                format!(
+                    "trial.pick.table_region_min_m[{j}]..table_region_max_m[{j}] = {}..{} reaches beyond the {:?} box's top ({}..{}): step i searches the cloth on the table",
+                    p.table_region_min_m[j], p.table_region_max_m[j], crate::TABLE_BOX, top.min_xy_m[j], top.max_xy_m[j]
+                ),
+            );
         }
     }
 }

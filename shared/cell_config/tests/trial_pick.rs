@@ -49,3 +49,29 @@ fn pick_and_scene_values_are_checked() {
     let errs = errors_of(&text);
     assert!(errs.iter().any(|e| e.key == "trial.pick.table_region_max_m[0]"), "{errs}");
 }
+
+#[test]
+fn steps_i_ii_search_on_the_table_box_of_the_world() {
+    let shipped = cell_config::parse_str(cell_config::EMBEDDED_DEFAULT, common::FILE, std::path::Path::new("/cell/rt_config")).unwrap();
+    let top = shipped.config.world.table_top().unwrap();
+    assert!((top.z_m - 0.0).abs() < 1e-12, "{top:?}");
+    assert!((top.min_xy_m[0] + 0.6).abs() < 1e-12 && (top.max_xy_m[1] - 1.0).abs() < 1e-12, "{top:?}");
+    // Turned a quarter about z, the footprint's x and y extents swap.
+    let mut turned = shipped.config.world.clone();
+    turned.boxes[0].pose.euler_xyz[2] = std::f64::consts::FRAC_PI_2;
+    let t = turned.table_top().unwrap();
+    assert!((t.max_xy_m[0] - 1.0).abs() < 1e-9 && (t.max_xy_m[1] - 0.6).abs() < 1e-9, "{t:?}");
+    // Raised, tilted, renamed, or too small for step i's region.
+    let raised = edited("pose.position = [0.0, 0.0, -0.025]", "pose.position = [0.0, 0.0, 0.075]");
+    let top = cell_config::parse_str(&raised, common::FILE, std::path::Path::new("/cell/rt_config")).unwrap().config.world.table_top().unwrap();
+    assert!((top.z_m - 0.1).abs() < 1e-12, "{top:?}");
+    let e = only_error(&edited("name = \"table\"\npose.position = [0.0, 0.0, -0.025]\npose.euler_xyz = [0.0, 0.0, 0.0]", "name = \"table\"\npose.position = [0.0, 0.0, -0.025]\npose.euler_xyz = [0.1, 0.0, 0.0]"));
+    assert_eq!(e.key, "world.box[0].pose.euler_xyz");
+    assert!(e.message.contains("must be level"), "{}", e.message);
+    let e = only_error(&edited("name = \"table\"", "name = \"bench\""));
+    assert_eq!(e.key, "world.box");
+    assert!(e.message.contains("needs a [[world.box]] named \"table\""), "{}", e.message);
+    let e = only_error(&edited("size_m = [1.2, 2.0, 0.05]", "size_m = [1.2, 0.6, 0.05]"));
+    assert_eq!(e.key, "trial.pick.table_region_max_m[1]");
+    assert!(e.message.contains("reaches beyond the \"table\" box's top (-0.3..0.3)"), "{}", e.message);
+}

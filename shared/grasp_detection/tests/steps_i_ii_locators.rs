@@ -182,22 +182,6 @@ fn columns(pose: &Isometry3<f64>) -> [Vector3<f64>; 3] {
     [m.column(0).into_owned(), m.column(1).into_owned(), m.column(2).into_owned()]
 }
 
-fn options() -> TablePickOptions {
-    TablePickOptions {
-        region_min_m: [-0.3, -0.4, 0.0],
-        region_max_m: [0.3, 0.15, 0.4],
-        min_height_m: 0.01,
-        table_top_z_m: 0.0,
-        pixel_stride: 2,
-        top_band_m: 0.01,
-        min_points: 50,
-    }
-}
-
-fn hanging_options() -> HangingLowestOptions {
-    HangingLowestOptions { radius_m: 0.35, min_height_m: 0.03, table_top_z_m: 0.0, pixel_stride: 2, bottom_band_m: 0.01, min_points: 50 }
-}
-
 fn tcp() -> Point3<f64> {
     Point3::from(HOLDING_TCP)
 }
@@ -205,7 +189,7 @@ fn tcp() -> Point3<f64> {
 #[test]
 fn the_pile_is_picked_at_its_peak_from_straight_above() {
     let depth = round_pile();
-    let pick = table_pick(&frame(&depth, true), &options()).unwrap_or_else(|e| panic!("{e}"));
+    let pick = table_pick(&frame(&depth, true), &TablePickOptions::default()).unwrap_or_else(|e| panic!("{e}"));
     let peak = Point3::from(PEAK);
     assert!((pick.point_world - peak).norm() < 0.01, "{} vs {peak}", pick.point_world);
     assert!(pick.cloth_points > 1000, "{}", pick.cloth_points);
@@ -223,7 +207,7 @@ fn the_pile_is_picked_at_its_peak_from_straight_above() {
 fn the_fingers_close_across_a_ridge() {
     // Long along world x, narrow along y.
     let depth = cached(&RIDGE, pile([0.25, 0.05]));
-    let pick = table_pick(&frame(&depth, true), &options()).unwrap_or_else(|e| panic!("{e}"));
+    let pick = table_pick(&frame(&depth, true), &TablePickOptions::default()).unwrap_or_else(|e| panic!("{e}"));
     assert!((pick.point_world.xy() - Point3::from(PEAK).xy()).norm() < 0.05 && (pick.point_world.z - PEAK[2]).abs() < 0.01, "{}", pick.point_world);
     let [x, _, z] = columns(&pick.world_from_grasp);
     assert!((z + Vector3::z()).norm() < 1e-9);
@@ -233,10 +217,10 @@ fn the_fingers_close_across_a_ridge() {
 #[test]
 fn a_single_flying_pixel_high_above_the_table_does_not_win() {
     let mut depth = round_pile();
-    let clean = table_pick(&frame(&depth, true), &options()).unwrap().cloth_points;
+    let clean = table_pick(&frame(&depth, true), &TablePickOptions::default()).unwrap().cloth_points;
     let fly = plant_flying_pixel(&mut depth, Point3::new(-0.2, 0.1, 0.35), 2);
     assert!(fly.x > -0.3 && fly.x < 0.3 && fly.y > -0.4 && fly.y < 0.15 && (fly.z - 0.35).abs() < 1e-9, "{fly}");
-    let pick = table_pick(&frame(&depth, true), &options()).unwrap();
+    let pick = table_pick(&frame(&depth, true), &TablePickOptions::default()).unwrap();
     // It is in the region and counted, so it is the highest point; it is not picked.
     assert_eq!(pick.cloth_points, clean + 1);
     assert!((pick.point_world - Point3::from(PEAK)).norm() < 0.01, "{}", pick.point_world);
@@ -245,11 +229,11 @@ fn a_single_flying_pixel_high_above_the_table_does_not_win() {
 #[test]
 fn a_bare_table_and_too_few_points_are_no_cloth_with_the_numbers() {
     let depth = cached(&BARE_TABLE, table);
-    let e = table_pick(&frame(&depth, true), &options()).unwrap_err();
+    let e = table_pick(&frame(&depth, true), &TablePickOptions::default()).unwrap_err();
     assert_eq!(e, NoTablePick::NoCloth { points: 0, min_height_m: 0.01, min_points: 50 });
     assert_eq!(e.to_string(), "no cloth on the table: 0 points inside the region higher than 0.01 m above the table (need 50)");
     let depth = round_pile();
-    let e = table_pick(&frame(&depth, true), &TablePickOptions { min_points: 10_000_000, ..options() }).unwrap_err();
+    let e = table_pick(&frame(&depth, true), &TablePickOptions { min_points: 10_000_000, ..Default::default() }).unwrap_err();
     let NoTablePick::NoCloth { points, .. } = e else { panic!("{e}") };
     assert!(points > 1000 && e.to_string().contains(&format!("{points} points")) && e.to_string().contains("(need 10000000)"), "{e}");
 }
@@ -257,7 +241,7 @@ fn a_bare_table_and_too_few_points_are_no_cloth_with_the_numbers() {
 #[test]
 fn the_hanging_sheet_is_grasped_at_its_lowest_corner_along_the_approach() {
     let depth = hanging_sheet();
-    let found = hanging_lowest(&frame(&depth, true), &tcp(), &FROM_THE_LEFT, &hanging_options()).unwrap_or_else(|e| panic!("{e}"));
+    let found = hanging_lowest(&frame(&depth, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap_or_else(|e| panic!("{e}"));
     let corner = Point3::from(CORNER);
     assert!((found.point_world - corner).norm() < 0.015, "{} vs {corner}", found.point_world);
     assert!((found.below_tcp_m - (HOLDING_TCP[2] - found.point_world.z)).abs() < 1e-12);
@@ -268,7 +252,7 @@ fn the_hanging_sheet_is_grasped_at_its_lowest_corner_along_the_approach() {
     assert!((x.x.abs() - 1.0).abs() < 1e-9, "closing {x}");
     assert!((x.cross(&y) - z).norm() < 1e-9 && (y - Vector3::z()).norm() < 1e-9, "{y}");
     // A tilted, unnormalised approach is levelled to the same grasp.
-    let tilted = hanging_lowest(&frame(&depth, true), &tcp(), &Vector3::new(0.0, -2.0, 0.4), &hanging_options()).unwrap();
+    let tilted = hanging_lowest(&frame(&depth, true), &tcp(), &Vector3::new(0.0, -2.0, 0.4), &HangingLowestOptions::default()).unwrap();
     assert!(tilted.world_from_grasp.rotation.angle_to(&found.world_from_grasp.rotation) < 1e-9);
 }
 
@@ -276,12 +260,12 @@ fn the_hanging_sheet_is_grasped_at_its_lowest_corner_along_the_approach() {
 fn the_table_below_the_sheet_is_not_its_lowest_point() {
     let sheet_only = hanging_sheet();
     let with_table = hanging_sheet_over_table();
-    let alone = hanging_lowest(&frame(&sheet_only, true), &tcp(), &FROM_THE_LEFT, &hanging_options()).unwrap();
-    let found = hanging_lowest(&frame(&with_table, true), &tcp(), &FROM_THE_LEFT, &hanging_options()).unwrap();
+    let alone = hanging_lowest(&frame(&sheet_only, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap();
+    let found = hanging_lowest(&frame(&with_table, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap();
     assert_eq!(found, alone);
     assert!((found.point_world - Point3::from(CORNER)).norm() < 0.015, "{}", found.point_world);
     // The table is in the search radius: without the height limit it would win.
-    let no_limit = hanging_lowest(&frame(&with_table, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions { min_height_m: 0.0, ..hanging_options() }).unwrap();
+    let no_limit = hanging_lowest(&frame(&with_table, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions { min_height_m: 0.0, ..Default::default() }).unwrap();
     assert!(no_limit.point_world.z < 0.01, "{}", no_limit.point_world);
 }
 
@@ -290,8 +274,8 @@ fn a_flying_pixel_under_the_sheet_is_not_its_lowest_point() {
     let mut depth = hanging_sheet();
     let fly = plant_flying_pixel(&mut depth, Point3::new(0.05, -0.15, 0.12), 2);
     assert!((fly - Point3::new(HOLDING_TCP[0], HOLDING_TCP[1], fly.z)).norm() < 0.35, "{fly}");
-    let found = hanging_lowest(&frame(&depth, true), &tcp(), &FROM_THE_LEFT, &hanging_options()).unwrap();
-    let clean = hanging_lowest(&frame(&hanging_sheet(), true), &tcp(), &FROM_THE_LEFT, &hanging_options()).unwrap();
+    let found = hanging_lowest(&frame(&depth, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap();
+    let clean = hanging_lowest(&frame(&hanging_sheet(), true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap();
     assert_eq!(found.cloth_points, clean.cloth_points + 1);
     assert!((found.point_world - Point3::from(CORNER)).norm() < 0.015, "{}", found.point_world);
 }
@@ -300,7 +284,7 @@ fn a_flying_pixel_under_the_sheet_is_not_its_lowest_point() {
 fn no_cloth_below_the_gripper_is_an_error_with_the_numbers() {
     let depth = hanging_sheet_over_table();
     let away = Point3::new(0.0, 0.6, 0.9);
-    let e = hanging_lowest(&frame(&depth, true), &away, &FROM_THE_LEFT, &hanging_options()).unwrap_err();
+    let e = hanging_lowest(&frame(&depth, true), &away, &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap_err();
     assert!(matches!(e, NoHangingLowest::NoCloth { points: 0, .. }), "{e}");
     assert!(e.to_string().starts_with("no hanging cloth below the gripper at (0.000, 0.600, 0.900): 0 points within 0.35 m"), "{e}");
     assert!(e.to_string().ends_with("(need 50)"), "{e}");
@@ -310,41 +294,41 @@ fn no_cloth_below_the_gripper_is_an_error_with_the_numbers() {
 fn synthetic_or_missing_depth_and_bad_inputs_are_refused_with_the_reason() {
     let depth = hanging_sheet_over_table();
     // Synthetic depth, whatever it shows.
-    let e = table_pick(&frame(&depth, false), &options()).unwrap_err();
+    let e = table_pick(&frame(&depth, false), &TablePickOptions::default()).unwrap_err();
     assert_eq!(e, NoTablePick::SyntheticDepth);
     assert!(e.to_string().contains("synthetic (a replayed sample without depth map)"), "{e}");
-    let e = hanging_lowest(&frame(&depth, false), &tcp(), &FROM_THE_LEFT, &hanging_options()).unwrap_err();
+    let e = hanging_lowest(&frame(&depth, false), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap_err();
     assert_eq!(e, NoHangingLowest::SyntheticDepth);
     // No valid depth at all.
     let nan = vec![f32::NAN; W * H];
-    let e = table_pick(&frame(&nan, true), &options()).unwrap_err();
+    let e = table_pick(&frame(&nan, true), &TablePickOptions::default()).unwrap_err();
     assert_eq!(e, NoTablePick::NoValidDepth { sampled: W * H / 4 });
     assert!(e.to_string().starts_with("no valid depth in the frame"), "{e}");
-    let e = hanging_lowest(&frame(&nan, true), &tcp(), &FROM_THE_LEFT, &hanging_options()).unwrap_err();
+    let e = hanging_lowest(&frame(&nan, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap_err();
     assert!(matches!(e, NoHangingLowest::NoValidDepth { .. }), "{e}");
     // Bad approach vectors.
-    let e = hanging_lowest(&frame(&depth, true), &tcp(), &Vector3::zeros(), &hanging_options()).unwrap_err();
+    let e = hanging_lowest(&frame(&depth, true), &tcp(), &Vector3::zeros(), &HangingLowestOptions::default()).unwrap_err();
     assert_eq!(e.to_string(), "bad approach vector (0, 0, 0): zero");
-    let e = hanging_lowest(&frame(&depth, true), &tcp(), &Vector3::new(0.0, 0.0, -1.0), &hanging_options()).unwrap_err();
+    let e = hanging_lowest(&frame(&depth, true), &tcp(), &Vector3::new(0.0, 0.0, -1.0), &HangingLowestOptions::default()).unwrap_err();
     assert!(matches!(e, NoHangingLowest::BadApproach { .. }) && e.to_string().contains("vertical"), "{e}");
-    let e = hanging_lowest(&frame(&depth, true), &tcp(), &Vector3::new(f64::NAN, -1.0, 0.0), &hanging_options()).unwrap_err();
+    let e = hanging_lowest(&frame(&depth, true), &tcp(), &Vector3::new(f64::NAN, -1.0, 0.0), &HangingLowestOptions::default()).unwrap_err();
     assert!(e.to_string().contains("not finite"), "{e}");
-    let e = hanging_lowest(&frame(&depth, true), &Point3::new(0.0, f64::NAN, 0.9), &FROM_THE_LEFT, &hanging_options()).unwrap_err();
+    let e = hanging_lowest(&frame(&depth, true), &Point3::new(0.0, f64::NAN, 0.9), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap_err();
     assert!(matches!(e, NoHangingLowest::BadTcp { .. }), "{e}");
     // Zero stride is an option error, not a hang or a panic.
-    let e = table_pick(&frame(&depth, true), &TablePickOptions { pixel_stride: 0, ..options() }).unwrap_err();
+    let e = table_pick(&frame(&depth, true), &TablePickOptions { pixel_stride: 0, ..Default::default() }).unwrap_err();
     assert_eq!(e.to_string(), "TablePickOptions.pixel_stride = 0: expected an integer >= 1");
-    let e = hanging_lowest(&frame(&depth, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions { pixel_stride: 0, ..hanging_options() }).unwrap_err();
+    let e = hanging_lowest(&frame(&depth, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions { pixel_stride: 0, ..Default::default() }).unwrap_err();
     assert!(matches!(e, NoHangingLowest::Options(_)), "{e}");
     // Empty frames and depth that does not fit the image.
     let empty = CameraFrame { width: 0, height: 0, depth: &[], ..frame(&depth, true) };
-    assert_eq!(table_pick(&empty, &options()).unwrap_err(), NoTablePick::BadFrame { width: 0, height: 0, depth: 0 });
-    assert!(matches!(hanging_lowest(&empty, &tcp(), &FROM_THE_LEFT, &hanging_options()).unwrap_err(), NoHangingLowest::BadFrame { .. }));
+    assert_eq!(table_pick(&empty, &TablePickOptions::default()).unwrap_err(), NoTablePick::BadFrame { width: 0, height: 0, depth: 0 });
+    assert!(matches!(hanging_lowest(&empty, &tcp(), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap_err(), NoHangingLowest::BadFrame { .. }));
     let short = CameraFrame { depth: &depth[..W * H - 1], ..frame(&depth, true) };
-    let e = table_pick(&short, &options()).unwrap_err();
+    let e = table_pick(&short, &TablePickOptions::default()).unwrap_err();
     assert!(e.to_string().contains(&format!("{W}x{H} pixels and {} depth values", W * H - 1)), "{e}");
     let huge = CameraFrame { width: usize::MAX, height: 2, ..frame(&depth, true) };
-    assert!(matches!(table_pick(&huge, &options()).unwrap_err(), NoTablePick::BadFrame { .. }));
+    assert!(matches!(table_pick(&huge, &TablePickOptions::default()).unwrap_err(), NoTablePick::BadFrame { .. }));
 }
 
 #[test]
@@ -356,7 +340,7 @@ fn scattered_flying_pixels_are_no_cloth_top_nor_lowest_point() {
             plant_flying_pixel(&mut depth, Point3::new(-0.2 + 0.06 * i as f64, -0.35 + 0.06 * j as f64, 0.2), 2);
         }
     }
-    let e = table_pick(&frame(&depth, true), &options()).unwrap_err();
+    let e = table_pick(&frame(&depth, true), &TablePickOptions::default()).unwrap_err();
     assert_eq!(e, NoTablePick::Scattered { points: 64, tried: 64 });
     assert!(e.to_string().starts_with("no cloth top on the table: none of the 64 highest of the 64 points"), "{e}");
     let mut depth = vec![f32::NAN; W * H];
@@ -365,7 +349,7 @@ fn scattered_flying_pixels_are_no_cloth_top_nor_lowest_point() {
             plant_flying_pixel(&mut depth, Point3::new(0.0, -0.3 + 0.06 * i as f64, 0.2 + 0.06 * j as f64), 2);
         }
     }
-    let e = hanging_lowest(&frame(&depth, true), &tcp(), &FROM_THE_LEFT, &hanging_options()).unwrap_err();
+    let e = hanging_lowest(&frame(&depth, true), &tcp(), &FROM_THE_LEFT, &HangingLowestOptions::default()).unwrap_err();
     let NoHangingLowest::Scattered { points, tried } = e else { panic!("{e}") };
     assert!(points >= 50 && tried == points, "{e}");
 }

@@ -89,6 +89,14 @@ impl GraspTask {
         }
     }
 
+    /// Candidates from frames taken at or before CLOCK_MONOTONIC `ns` are passed over.
+    pub fn with_frames_after(mut self, ns: u64) -> Self {
+        if let TaskState::AwaitingCandidates { after_ns, .. } = &mut self.state {
+            *after_ns = Some(ns);
+        }
+        self
+    }
+
     pub fn state(&self) -> &TaskState {
         &self.state
     }

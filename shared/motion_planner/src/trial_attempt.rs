@@ -37,8 +37,12 @@ pub struct TrialAttempt {
 }
 
 impl TrialAttempt {
-    pub fn new(trial_id: u64, settings: PlannerConfig, holding: &HoldingConfig, first_trajectory_id: u64) -> Self {
-        TrialAttempt { trial_id, task: GraspTask::new(settings, holding, first_trajectory_id), chosen: None, judged: 0, dropped: 0, drop_reasons: String::new() }
+    /// `requested_ns`: CLOCK_MONOTONIC stamp of the supervisor's grasp command. Only
+    /// frames taken after it are grasped from: one taken before may show the cloth
+    /// still swinging from the regrasp, and the record keeps only the lists the step saw.
+    pub fn new(trial_id: u64, settings: PlannerConfig, holding: &HoldingConfig, first_trajectory_id: u64, requested_ns: u64) -> Self {
+        let task = GraspTask::new(settings, holding, first_trajectory_id).with_frames_after(requested_ns);
+        TrialAttempt { trial_id, task, chosen: None, judged: 0, dropped: 0, drop_reasons: String::new() }
     }
 
     pub fn trial_id(&self) -> u64 {

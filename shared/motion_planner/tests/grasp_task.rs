@@ -216,8 +216,11 @@ fn a_grasp_the_torque_loop_never_starts_or_stops_early_ends_the_attempt() {
 #[test]
 fn a_trial_attempt_reports_the_chosen_ik_solution_the_motion_and_the_drops() {
     let cfg = config();
-    let mut attempt = motion_planner::TrialAttempt::new(4, cfg.planner.clone(), &cfg.holding, 300);
+    // Requested at 4.5 s: the list of frame 4 (taken at 4 s) is from before the step.
+    let mut attempt = motion_planner::TrialAttempt::new(4, cfg.planner.clone(), &cfg.holding, 300, 4 * S + S / 2);
     attempt.task().on_arm_states(&state(cfg.holding.q_default, 0, 0), &state(Q_BEHIND_SHEET, 0, 0), 0);
+    assert!(attempt.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(4, &[standard_grasps()[0]]), 5 * S).is_empty(), "a frame from before the request");
+    assert!(attempt.chosen().is_none() && matches!(attempt.state(), TaskState::AwaitingCandidates { .. }));
     let in_table = sheet_grasp(-0.1, 0.0, -std::f64::consts::FRAC_PI_2);
     let out = attempt.on_candidates(&world(&cfg, &cfg.holding.q_default), &list(5, &[in_table, standard_grasps()[0]]), 5 * S);
     let last = out

@@ -3,7 +3,7 @@
 //! a timeout.
 
 use cell_contract::{commander_flags, ArmId, ArmMode, ArmState, MessageHeader};
-use nalgebra::{Isometry3, Point3};
+use nalgebra::Isometry3;
 use trial_sequencer::{Action, LocateTarget, Located, LocatedGrasp, MotionReport, MotionState, MoveGoal, Observations, Step, StepTimeouts, Trial, TrialState};
 
 const MS: u64 = 1_000_000;

@@ -28,7 +28,7 @@ pub use supervisor::SupervisorConfig;
 pub use torque_loop::{RealtimeConfig, StretchConfig, TorqueLoopConfig};
 pub use planner::PlannerConfig;
 pub use trial::{PickConfig, TrialConfig};
-pub use world::{BoxObstacle, ClothObstacleConfig, WorldConfig};
+pub use world::{BoxObstacle, ClothObstacleConfig, TableTop, WorldConfig, TABLE_BOX};
 
 use serde::{Deserialize, Serialize};
 

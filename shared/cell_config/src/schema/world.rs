@@ -47,3 +47,33 @@ pub struct ClothObstacleConfig {
     /// Every n-th pixel in each direction is back-projected, 1..=32.
     pub pixel_stride: u32,
 }
+
+/// The name of the `[[world.box]]` the arms stand on; steps i-ii search the cloth
+/// on its top face and the simulated scene lays the cloth there.
+pub const TABLE_BOX: &str = "table";
+
+/// The top face of the `table` box in the world: its height and the x, y bounds of
+/// its footprint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TableTop {
+    pub z_m: f64,
+    pub min_xy_m: [f64; 2],
+    pub max_xy_m: [f64; 2],
+}
+
+impl WorldConfig {
+    /// The `table` box's top face, if the box is there and level (roll = pitch = 0;
+    /// validation asks for both when steps i-ii run). A yawed table's footprint is
+    /// the x, y bounds of its four top corners.
+    pub fn table_top(&self) -> Option<TableTop> {
+        let b = self.boxes.iter().find(|b| b.name == TABLE_BOX)?;
+        let [roll, pitch, yaw] = b.pose.euler_xyz;
+        if roll != 0.0 || pitch != 0.0 {
+            return None;
+        }
+        let [cx, cy, cz] = b.pose.position;
+        let [hx, hy, hz] = b.size_m.map(|s| s / 2.0);
+        let (ex, ey) = ((hx * yaw.cos()).abs() + (hy * yaw.sin()).abs(), (hx * yaw.sin()).abs() + (hy * yaw.cos()).abs());
+        Some(TableTop { z_m: cz + hz, min_xy_m: [cx - ex, cy - ey], max_xy_m: [cx + ex, cy + ey] })
+    }
+}
