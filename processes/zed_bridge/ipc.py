@@ -7,6 +7,7 @@ from the Rust side does not connect, so each function here mirrors one in
 from __future__ import annotations
 
 import ctypes
+import os
 import re
 
 import iceoryx2 as iox
@@ -22,8 +23,9 @@ from .frame_contract import (
 _CELL_NAME = re.compile(r"[A-Za-z0-9_-]{1,32}")
 
 # iceoryx2 warns on every start that it runs on its built-in config (there is no
-# iceoryx2.toml, by design: all processes of a cell share the defaults). Its errors
-# still show; IOX2_LOG_LEVEL=Warn brings the rest back.
+# iceoryx2.toml, by design: all processes of a cell share the defaults, with the
+# cell's own root and prefix). Its errors still show; IOX2_LOG_LEVEL=Warn brings
+# the rest back.
 iox.set_log_level_from_env_or(iox.LogLevel.Error)
 
 
@@ -38,11 +40,44 @@ def check_cell_name(cell: str) -> str:
     return cell
 
 
+def cell_root(cell: str) -> str:
+    """`/tmp/iox2-<cell>/`: the cell's iceoryx2 management files (`cell_ipc::cell_root`)."""
+    return f"/tmp/iox2-{check_cell_name(cell)}/"
+
+
+def cell_file_prefix(cell: str) -> str:
+    """`iox2_<tag>.`, the tag the 32-bit FNV-1a hash of the cell's name: the start of
+    the cell's files (`cell_ipc::cell_file_prefix`)."""
+    tag = 0x811C9DC5
+    for b in check_cell_name(cell).encode():
+        tag = ((tag ^ b) * 0x01000193) & 0xFFFFFFFF
+    return f"iox2_{tag:08x}."
+
+
+def cell_config(cell: str):
+    """The host's iceoryx2 config with the cell's root and file prefix, as
+    `cell_ipc::cell_config` makes it: a node elsewhere would not see the cell."""
+    root = cell_root(cell)
+    try:
+        os.mkdir(root, 0o700)
+    except FileExistsError:
+        pass
+    st = os.lstat(root)
+    if st.st_uid != os.geteuid() and os.geteuid() != 0:
+        raise IpcError(f"{root} belongs to uid {st.st_uid} with mode {st.st_mode & 0o777:o}; the cell's iceoryx2 files are its user's only: run as that user")
+    config = iox.config.global_config()
+    config.global_cfg.root_path = iox.Path.new(root)
+    config.global_cfg.prefix = iox.FileName.new(cell_file_prefix(cell))
+    return config
+
+
 def create_node(cell: str, process: str) -> iox.Node:
     name = f"{check_cell_name(cell)}/{process}"
+    config = cell_config(cell)
     try:
         # Signals stay Python's: the bridge's own handlers end its loop cleanly.
-        return iox.NodeBuilder.new().name(iox.NodeName.new(name)).signal_handling_mode(iox.SignalHandlingMode.Disabled).create(iox.ServiceType.Ipc)
+        builder = iox.NodeBuilder.new().name(iox.NodeName.new(name)).config(config).signal_handling_mode(iox.SignalHandlingMode.Disabled)
+        return builder.create(iox.ServiceType.Ipc)
     except Exception as e:  # the binding raises its own exception types
         raise IpcError(f"iceoryx2 node {name}: {e!r} (the cell's iceoryx2 files belong to its user: run as that user)") from e
 

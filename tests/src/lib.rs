@@ -15,7 +15,7 @@ mod arm_rig;
 mod shipped_config;
 pub use arm_checks::{check_arm_states, ArmStateCheck};
 pub use arm_rig::{arms_only_config, ArmWatch, TestPlanner};
-pub use shipped_config::{replay_camera, shipped_config, tolerate_vm_stalls};
+pub use shipped_config::{replay_camera, shipped_config, shipped_frame_qos, tolerate_vm_stalls};
 
 pub fn shared_samples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data/icra2024")

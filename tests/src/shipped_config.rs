@@ -33,3 +33,11 @@ pub fn replay_camera(text: String) -> String {
     let (head, tail) = text.split_at(at);
     format!("{head}{}", tail.replacen("\nenabled = true\n", "\nenabled = false\n", 1))
 }
+
+/// The frame service's QoS as `rt_config/cell.toml` sets it: a test port that
+/// creates the service first must not make it smaller than the cell's processes ask.
+pub fn shipped_frame_qos() -> cell_contract::qos::ServiceQos {
+    let loaded = cell_config::load_embedded_default().expect("the embedded default config");
+    let f = &loaded.config.qos.frame;
+    cell_contract::qos::ServiceQos::frame(f.max_subscribers as usize, f.subscriber_buffer as usize)
+}

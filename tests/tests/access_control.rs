@@ -3,15 +3,16 @@
 //! `cellrogue` tries to stop an arm (`cell arm stop`), to publish grasp candidates
 //! (`cell candidates`) and to inject camera frames (`cell-camera`). Each fails at
 //! once with the reason, and the arm holds on undisturbed. The cell's iceoryx2
-//! files are its user's only: the service segments in /dev/shm are 0600, the
-//! management directories 0750; the test prints their modes.
+//! files are its user's only: its root `/tmp/iox2-<cell>/` is 0700, its files
+//! in /dev/shm (`iox2_<tag>.…`, the node counter too) 0600; the test prints their
+//! modes. Beside it, the other user runs a cell of its own.
 //!
 //! Creating a user needs root: CI runs as root; elsewhere the test says it skipped.
 
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::Path;
 use std::process::Command;
-use std::time::{Duration, SystemTime};
+use std::time::Duration;
 
 use cell_contract::{arm_faults, ArmId, ArmMode};
 use cell_system_tests::{arms_only_config, bin, shared_samples, unique_cell, ArmWatch, RunningCell};
@@ -47,7 +48,6 @@ fn another_user_cannot_command_an_arm_or_inject_frames() {
         return;
     }
     ensure_other_user();
-    let started = SystemTime::now() - Duration::from_secs(1);
     let dir = tempfile::tempdir().unwrap();
     // The test user's files must be readable by the other user's tools (config).
     std::fs::set_permissions(dir.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
@@ -78,26 +78,43 @@ fn another_user_cannot_command_an_arm_or_inject_frames() {
     assert_eq!(now.fault_flags & arm_faults::STOP_REQUESTED, 0, "the other user's stop took");
     assert!(now.tick > holding.tick + 100);
 
-    // The modes of the cell's iceoryx2 files.
+    // The cell's iceoryx2 files: its own root and its own prefix in /dev/shm.
+    let names = cell_contract::ServiceNames::new(&name).unwrap();
+    let prefix = cell_ipc::cell_file_prefix(&names);
     let mut segments = 0;
     for entry in std::fs::read_dir("/dev/shm").unwrap().flatten() {
         let meta = entry.metadata().unwrap();
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if !name.starts_with("iox2_") || meta.modified().unwrap() < started || name.ends_with("global_mgmt") {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        if !file.starts_with(&prefix) {
             continue;
         }
         segments += 1;
         let mode = meta.mode() & 0o777;
-        assert_eq!(mode & 0o077, 0, "/dev/shm/{name} has mode {mode:o}: others may open it");
-        if segments <= 3 {
-            println!("/dev/shm/{name}: mode {mode:o}, uid {}", meta.uid());
+        // The node counter too: iceoryx2 makes it 0666, the cell tightens its own.
+        assert_eq!(mode & 0o077, 0, "/dev/shm/{file} has mode {mode:o}: others may open it");
+        if segments <= 3 || file.ends_with(".global_mgmt") {
+            println!("/dev/shm/{file}: mode {mode:o}, uid {}", meta.uid());
         }
     }
-    assert!(segments > 0, "no iceoryx2 segment of the cell in /dev/shm");
-    println!("{segments} segments of the cell in /dev/shm, every one 0600 or tighter");
-    for d in ["/tmp/iceoryx2", "/tmp/iceoryx2/nodes", "/tmp/iceoryx2/services"] {
-        let mode = std::fs::metadata(d).unwrap().mode() & 0o777;
-        println!("{d}: mode {mode:o}");
-        assert_eq!(mode & 0o007, 0, "{d} has mode {mode:o}: others may enter it");
+    assert!(segments > 0, "no iceoryx2 file of the cell in /dev/shm (prefix {prefix})");
+    println!("{segments} files of the cell in /dev/shm, every one 0600 or tighter");
+    let root = cell_ipc::cell_root(&names);
+    let mode = std::fs::metadata(&root).unwrap().mode() & 0o777;
+    println!("{}: mode {mode:o}", root.display());
+    assert_eq!(mode, 0o700, "{} has mode {mode:o}", root.display());
+    for d in ["nodes", "services"] {
+        let mode = std::fs::metadata(root.join(d)).unwrap().mode() & 0o777;
+        println!("{}: mode {mode:o}", root.join(d).display());
     }
+
+    // Beside it the other user runs a cell of its own: each cell has its own root,
+    // so the first user's files do not shut the second out.
+    let own = unique_cell("aclown");
+    let (ok, stderr) = as_other_user(&bin("cell"), &["candidates", "--dataset", samples.to_str().unwrap(), "--count", "2", "--period-ms", "50", "--name", &own]);
+    assert!(ok, "the other user's own cell: {stderr}");
+    let own_root = cell_ipc::cell_root(&cell_contract::ServiceNames::new(&own).unwrap());
+    let meta = std::fs::metadata(&own_root).unwrap();
+    println!("{}: mode {:o}, uid {} (the other user's cell)", own_root.display(), meta.mode() & 0o777, meta.uid());
+    assert_ne!(meta.uid(), 0);
+    let _ = std::fs::remove_dir_all(&own_root);
 }

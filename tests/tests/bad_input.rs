@@ -5,7 +5,7 @@ use std::collections::BTreeSet;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use cell_contract::{qos::ServiceQos, FrameView};
+use cell_contract::FrameView;
 use cell_ipc::CellNode;
 use cell_system_tests::{bin, copy_dir, run_cell, shared_samples, unique_cell};
 
@@ -78,7 +78,7 @@ fn the_camera_skips_a_bad_sample_and_keeps_publishing() {
     std::fs::write(tmp.path().join("sample_000001/observation_start/camera_pose_in_world.json"), "not json").unwrap();
     let cell = unique_cell("skip");
     let node = CellNode::create(&cell, "test-subscriber").unwrap();
-    let subscriber = node.frame_subscriber(&ServiceQos::frame(3, 2)).unwrap();
+    let subscriber = node.frame_subscriber(&cell_system_tests::shipped_frame_qos()).unwrap();
     // The replay from the first frame (the shipped simulated camera replays only once the cloth is regrasped).
     let config = cell_system_tests::shipped_config(tmp.path(), cell_system_tests::replay_camera);
     let mut camera = Command::new(bin("cell-camera"))

@@ -88,7 +88,9 @@ fn demo_runs_two_trials_and_writes_the_run_directory() {
         }
         if let Some(chosen) = of_trial.iter().find(|r| r["event"] == "grasp_chosen") {
             let lists: Vec<&&Value> = of_trial.iter().filter(|r| r["event"] == "candidates").collect();
-            assert!(lists.iter().any(|l| l["frame_sequence"] == chosen["grasp"]["frame_sequence"]), "the chosen candidate's list is in the record");
+            let list = lists.iter().find(|l| l["frame_sequence"] == chosen["grasp"]["frame_sequence"]).expect("the chosen candidate's list is in the record");
+            // The frame's source: the replayed sample the grasp was found on (`cell judge` draws it there).
+            assert!(list["frame_source"].as_str().is_some_and(|s| s.starts_with("sample_")), "{list}");
             let q = chosen["grasp"]["ik_solution_q"].as_array().unwrap();
             assert!(q.len() == 7 && q.iter().all(|v| v.as_f64().unwrap().is_finite()));
             assert!(chosen["grasp"]["trajectory"]["duration_s"].as_f64().unwrap() > 0.0);

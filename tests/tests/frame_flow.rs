@@ -6,7 +6,7 @@
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
-use cell_contract::{qos::ServiceQos, FrameView, SequenceTracker};
+use cell_contract::{FrameView, SequenceTracker};
 use cell_ipc::CellNode;
 use cell_system_tests::{mapping_of, unique_cell, RunningCell};
 
@@ -24,7 +24,7 @@ fn replayed_frames_reach_other_processes_zero_copy_without_gaps() {
 
     let node = CellNode::create(&name, "test-subscriber").unwrap();
     // Same QoS as rt_config/cell.toml: the service exists with it already.
-    let subscriber = node.frame_subscriber(&ServiceQos::frame(3, 2)).unwrap();
+    let subscriber = node.frame_subscriber(&cell_system_tests::shipped_frame_qos()).unwrap();
     let fields = node.fields_subscriber().unwrap();
     let candidates = node.candidates_subscriber().unwrap();
     let (mut fields_frames, mut candidate_frames) = (BTreeSet::new(), BTreeSet::new());

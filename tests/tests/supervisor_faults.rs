@@ -4,7 +4,7 @@
 use std::process::Command;
 use std::time::Duration;
 
-use cell_contract::ProcessRunState;
+use cell_contract::{ProcessRunState, ServiceNames};
 use cell_ipc::{list_cell_nodes, NodeLiveness};
 use cell_system_tests::{bin, is_alive, run_cell, unique_cell, RunningCell};
 
@@ -16,17 +16,24 @@ fn pid_of(cell: &mut RunningCell, name: &str) -> u32 {
 
 /// Dead nodes of this cell, from the iceoryx2 API and from the `iox2` CLI.
 fn assert_no_dead_nodes(cell: &str) {
-    let dead: Vec<_> = list_cell_nodes(&format!("{cell}/")).into_iter().filter(|n| n.liveness == NodeLiveness::Dead).collect();
+    let dead: Vec<_> = list_cell_nodes(&ServiceNames::new(cell).unwrap()).into_iter().filter(|n| n.liveness == NodeLiveness::Dead).collect();
     assert!(dead.is_empty(), "dead nodes left: {dead:?}");
     let iox2 = std::env::var_os("HOME").map(|h| std::path::Path::new(&h).join(".cargo/bin/iox2")).filter(|p| p.is_file());
     match iox2.or_else(|| which("iox2")) {
         Some(iox2) => {
+            // The CLI reads `config/iceoryx2.toml` from its working directory first:
+            // there it finds the cell's own root and file prefix.
+            let dir = tempfile::tempdir().unwrap();
+            std::fs::create_dir(dir.path().join("config")).unwrap();
+            let names = ServiceNames::new(cell).unwrap();
+            let toml = format!("[global]\nroot-path = {:?}\nprefix = {:?}\n", cell_ipc::cell_root(&names).display().to_string(), cell_ipc::cell_file_prefix(&names));
+            std::fs::write(dir.path().join("config/iceoryx2.toml"), toml).unwrap();
             // The listing is a snapshot from another process: a node being created (a
             // process between its restart and its ports) may be missing from one, so
             // the cell's camera node is looked for a few times before it counts as gone.
             let start = std::time::Instant::now();
             loop {
-                let out = Command::new(&iox2).args(["node", "--format", "JSON", "list"]).output().expect("iox2 node list");
+                let out = Command::new(&iox2).args(["node", "--format", "JSON", "list"]).current_dir(dir.path()).output().expect("iox2 node list");
                 let list: serde_json::Value = serde_json::from_slice(&out.stdout).expect("iox2 JSON output");
                 let ours: Vec<_> = list["details"].as_array().unwrap().iter().filter(|n| n["name"].as_str().is_some_and(|s| s.starts_with(&format!("{cell}/")))).collect();
                 let dead: Vec<_> = ours.iter().filter(|n| n["state"] != "Alive").collect();
@@ -124,7 +131,7 @@ fn cell_down_stops_every_process_and_leaves_no_node() {
     for pid in pids {
         assert!(!is_alive(pid), "process {pid} outlived cell down");
     }
-    let left = list_cell_nodes(&format!("{name}/"));
+    let left = list_cell_nodes(&ServiceNames::new(&name).unwrap());
     assert!(left.iter().all(|n| n.liveness != NodeLiveness::Dead), "{left:?}");
     assert!(left.iter().all(|n| !n.name.ends_with("/camera") && !n.name.ends_with("/inference") && !n.name.contains("/torque_loop")), "{left:?}");
 

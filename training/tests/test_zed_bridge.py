@@ -89,7 +89,7 @@ def read_pose(path: Path) -> np.ndarray:
 def test_the_shipped_config_is_read(config):
     shipped = cell_config.load()
     assert (shipped.width, shipped.height) == (2208, 1242)
-    assert shipped.frame_qos.samples_per_publisher() == 3 * (2 + 1) + 1
+    assert shipped.frame_qos.samples_per_publisher() == 4 * (2 + 1) + 1
     assert config.cell_name == "zedtest" and config.intrinsics.fx == 51.25
     assert cell_config.load(config.path, "other").cell_name == "other"
 
@@ -255,3 +255,11 @@ def test_heartbeats_stop_when_the_main_loop_hangs():
     beats.stop()
     assert len(health.beats) >= 5, "beats while the grant lasts"
     assert max(health.beats) - start < 0.35, "no beats after it ran out"
+
+
+def test_the_cells_iceoryx2_root_and_prefix_are_the_rust_ones():
+    # cell_ipc::cell_root's unit test holds the same values.
+    from zed_bridge import ipc
+    assert ipc.cell_root("cell") == "/tmp/iox2-cell/"
+    assert ipc.cell_file_prefix("cell") == "iox2_68dc9cb5."
+    assert ipc.cell_file_prefix("cell2") != ipc.cell_file_prefix("cell")

@@ -1,4 +1,4 @@
-//! `cell demo [--trials N] [--item NAME] [--grasp-policy P] [--json]`: the unfolding
+//! `cell demo [--trials N] [--item NAME] [--grasp-policy P] [--json] [--record FILE.rrd]`: the unfolding
 //! task on the simulated cell. The supervisor of `cell up` runs the shipped graph
 //! (replay camera on the shared real samples, the shipped grasp models, planner, two
 //! simulated FR3s) and the trial runner ([`crate::trial_runner`]) runs N trials,
@@ -8,6 +8,7 @@
 //! for `cell coverage --trial`), and the report (`report.json`, with the grasp
 //! policy and the item, which `cell eval summary` groups by); a summary table closes
 //! the output, and with `--json` the last line is the report as one JSON object.
+//! `--record` also writes the run as a Rerun recording ([`crate::recorder`]).
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -20,6 +21,7 @@ use cell_process::ProcessArgs;
 use serde_json::{json, Value};
 use trial_sequencer::RunLog;
 
+use crate::recorder::Recorder;
 use crate::trial_runner::TrialRunner;
 use crate::up::{supervise, Supervision};
 
@@ -41,25 +43,32 @@ the cloth held by the left arm at holding.q_default"
     format!("{arms}{camera}; the simulated arms are restarted between trials")
 }
 
-pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path, item: &str) -> anyhow::Result<ExitCode> {
+pub fn run(args: &ProcessArgs, trials: u32, json_out: bool, runs_dir: &Path, item: &str, record: Option<&Path>) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(trials >= 1, "--trials {trials}: expected at least 1");
     anyhow::ensure!(!item.trim().is_empty(), "--item \"{item}\": expected the cloth item's name");
     let (loaded, cell) = args.load().map_err(anyhow::Error::msg)?;
     let policy = loaded.config.inference.policy;
     let model = policy.uses_model().then(|| loaded.resolve_path(&loaded.config.inference.dense_model).display().to_string());
     let started = std::time::SystemTime::now();
+    // Before anything of the run exists: a path that cannot be written is the command's error.
+    let recorder = record.map(|path| Recorder::start(path, &loaded.config, &cell, &format!("cell demo {}", utc_stamp(started)))).transpose()?;
     let run_dir = runs_dir.join(utc_stamp(started));
     std::fs::create_dir_all(&run_dir).with_context(|| format!("creating the run directory {}", run_dir.display()))?;
     let mut log = RunLog::open(&run_dir.join("trials.jsonl")).with_context(|| format!("opening {}", run_dir.join("trials.jsonl").display()))?;
     log.append(&json!({
         "event": "run_start", "cell": cell, "config": loaded.source, "trials": trials, "policy": policy.name(), "model": model, "item": item, "note": simulation_note(&loaded.config),
+        "recording": record.map(|p| p.display().to_string()),
     }))?;
+    if let Some(recorder) = &recorder {
+        log.observe(recorder.record_observer());
+    }
     println!("cell demo: {trials} trial(s) on the simulated cell, grasp policy {}; run directory {}", policy.name(), run_dir.display());
 
     let done = Arc::new(AtomicBool::new(false));
     let runner = TrialRunner::start(&loaded.config, &cell, trials, run_dir.clone(), log, done.clone())?;
     let supervised = supervise(&loaded, &cell, args, &Supervision { quiet: true, one_attempt: false, stop: Some(done) });
     let reports = runner.finish()?;
+    drop(recorder);
     supervised?;
 
     let succeeded = reports.iter().filter(|r| r["outcome"] == "succeeded").count();

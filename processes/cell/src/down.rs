@@ -9,7 +9,7 @@ use cell_ipc::{list_cell_nodes, CellNode, NodeLiveness};
 pub fn run(cell: &str) -> anyhow::Result<ExitCode> {
     let node = CellNode::create(cell, &format!("down-{}", std::process::id()))?;
     let supervisor = node.names().node("supervisor");
-    let alive = || list_cell_nodes(&supervisor).iter().any(|n| n.name == supervisor && n.liveness == NodeLiveness::Alive);
+    let alive = || list_cell_nodes(node.names()).iter().any(|n| n.name == supervisor && n.liveness == NodeLiveness::Alive);
     anyhow::ensure!(alive(), "no supervisor of cell `{cell}` is running");
     let notifier = node.notifier(&node.names().supervisor_control())?;
     notifier

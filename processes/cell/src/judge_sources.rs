@@ -4,12 +4,15 @@
 //!   DIR/NAME.json`): the image is the output's `input`, the grasp its first candidate
 //!   (the one the planner tries first), drawn from its `pixel` and `pose_camera`; or
 //! - a `cell demo` run (`trials.jsonl`): per trial the chosen grasp (`grasp_chosen`:
-//!   its frame and rank in the `candidates` records give the pixel) on the trial's
-//!   `trial_NNN/observation_result/image_left.png`, which is the only image a run
-//!   keeps. That is the frame taken after the stretch, not the one the grasp was
-//!   found on (the record does not say which sample that was): the grasp is drawn at
-//!   its pixel in its own frame, on the result frame, and matched by the result
-//!   frame's sample.
+//!   its frame and rank in the `candidates` records give the pixel), drawn on the
+//!   frame it was found on: the replayed sample the `candidates` record names
+//!   (`frame_source`), in the replay directory of the run's config (`run_start`'s
+//!   `config`): the image the camera replayed (`image_left.png`, or the frontal
+//!   image of a sample without one). A run whose config or samples are not there any more (or an older
+//!   record without `frame_source`) falls back to the only image a run keeps,
+//!   `trial_NNN/observation_result/image_left.png`, taken after the stretch: the
+//!   grasp is then drawn at its pixel in its own frame on the result frame, and
+//!   matched by the result frame's sample.
 //!
 //! Images are matched across models by name: a sample's name where the image lies in a
 //! sample directory (`sample_NNNNNN/observation_start/image_left.png`), the result
@@ -233,6 +236,8 @@ pub fn project_axes(k: &CameraIntrinsics, camera_from_grasp: &Isometry3<f64>) ->
 struct TrialRecords {
     /// frame_sequence -> the recorded best candidates.
     candidates: BTreeMap<u64, Vec<Value>>,
+    /// frame_sequence -> the frame's source (a replayed sample's name).
+    frame_sources: BTreeMap<u64, String>,
     chosen: Option<Value>,
     source: Option<String>,
 }
@@ -245,6 +250,11 @@ fn load_run(set: &mut ModelSet) -> anyhow::Result<()> {
         "{}: empty, or its first record is not the run's start",
         log.display()
     );
+    // The samples the run replayed, where its config says they are.
+    let replay_dir = records[0]["config"].as_str().and_then(|c| {
+        let loaded = cell_config::load_file(Path::new(c)).ok()?;
+        Some(loaded.resolve_path(&loaded.config.camera.replay.dir))
+    });
     let mut trials: BTreeMap<u64, TrialRecords> = BTreeMap::new();
     for r in &records {
         let Some(trial) = r["trial"].as_u64() else { continue };
@@ -253,6 +263,9 @@ fn load_run(set: &mut ModelSet) -> anyhow::Result<()> {
             Some("candidates") => {
                 if let (Some(seq), Some(best)) = (r["frame_sequence"].as_u64(), r["best"].as_array()) {
                     t.candidates.insert(seq, best.clone());
+                    if let Some(source) = r["frame_source"].as_str() {
+                        t.frame_sources.insert(seq, source.to_owned());
+                    }
                 }
             }
             Some("grasp_chosen") => t.chosen = Some(r["grasp"].clone()),
@@ -262,12 +275,26 @@ fn load_run(set: &mut ModelSet) -> anyhow::Result<()> {
     }
     for (trial, t) in trials {
         let from = format!("{} trial {trial}", log.display());
-        let observation = set.dir.join(format!("trial_{trial:03}/observation_result"));
-        let image = observation.join("image_left.png");
         let Some(chosen) = t.chosen else {
             set.skipped.push(format!("{from}: no grasp chosen"));
             continue;
         };
+        let grasp_frame = chosen["frame_sequence"]
+            .as_u64()
+            .and_then(|seq| t.frame_sources.get(&seq))
+            .zip(replay_dir.as_ref())
+            .and_then(|(source, dir)| {
+                // The image the camera replayed for that frame (`image_left.png`, or the
+                // sample's frontal image where it has none).
+                let sample = icra_dataset::load_sample(&dir.join(source)).ok()?;
+                let image = icra_dataset::left_image_source(&sample)?.path_in(&sample);
+                Some((source.clone(), sample.observation_start.dir.clone(), image))
+            });
+        let (key, observation, image) = grasp_frame.unwrap_or_else(|| {
+            let observation = set.dir.join(format!("trial_{trial:03}/observation_result"));
+            let key = t.source.clone().filter(|s| !s.is_empty()).unwrap_or_else(|| format!("trial_{trial:03}"));
+            (key, observation.clone(), observation.join("image_left.png"))
+        });
         if !image.is_file() {
             set.skipped.push(format!("{from}: no {}", image.display()));
             continue;
@@ -291,7 +318,6 @@ fn load_run(set: &mut ModelSet) -> anyhow::Result<()> {
                 .push(format!("{from}: the chosen grasp has no recorded pixel nor a pose to project"));
             continue;
         };
-        let key = t.source.filter(|s| !s.is_empty()).unwrap_or_else(|| format!("trial_{trial:03}"));
         let crop = icra_dataset::load_observation(&observation)
             .ok()
             .map(|o| icra_dataset::observation_crop(&o).as_array().map(f64::from));
@@ -320,6 +346,49 @@ fn load_run(set: &mut ModelSet) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A one-trial run whose grasp was chosen on `sample_000003`'s frame and whose
+    /// result frame is `sample_000005`'s; `config`: its run_start's config path.
+    fn demo_run(dir: &Path, config: &Path, with_source: bool) {
+        let samples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/icra2024");
+        let result = dir.join("trial_001/observation_result");
+        std::fs::create_dir_all(&result).unwrap();
+        for f in ["image_left.png", "camera_intrinsics.json", "camera_pose_in_world.json"] {
+            std::fs::copy(samples.join("sample_000005/observation_start").join(f), result.join(f)).unwrap();
+        }
+        let pose = serde_json::json!({ "position": [0.0, 0.0, 1.0], "euler_xyz": [0.0, 0.0, 0.0] });
+        let mut candidates = serde_json::json!({ "event": "candidates", "trial": 1, "frame_sequence": 7, "best": [{ "rank": 0, "pixel": [1000.0, 600.0] }] });
+        if with_source {
+            candidates["frame_source"] = "sample_000003".into();
+        }
+        let records = [
+            serde_json::json!({ "event": "run_start", "config": config }),
+            candidates,
+            serde_json::json!({ "event": "grasp_chosen", "trial": 1, "grasp": { "frame_sequence": 7, "candidate_rank": 0, "pose_world": pose } }),
+            serde_json::json!({ "event": "result_frame", "trial": 1, "frame": { "source": "sample_000005" } }),
+        ];
+        std::fs::write(dir.join(RUN_LOG), records.iter().map(|r| format!("{r}\n")).collect::<String>()).unwrap();
+    }
+
+    #[test]
+    fn a_demo_runs_grasp_is_drawn_on_the_frame_it_was_found_on() {
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../rt_config/cell.toml");
+        let dir = tempfile::tempdir().unwrap();
+        demo_run(dir.path(), &shipped, true);
+        let set = load("run", dir.path()).unwrap();
+        let grasp = set.grasps.get("sample_000003").unwrap_or_else(|| panic!("{:?} {:?}", set.grasps.keys().collect::<Vec<_>>(), set.skipped));
+        // sample_000003 has no image_left.png: the camera replayed its frontal image.
+        assert!(grasp.image.ends_with("sample_000003/grasp/frontal_image_grasp.jpg"), "{}", grasp.image.display());
+        assert_eq!(grasp.pixel, [1000.0, 600.0]);
+        // Without the frame's source, or without the config that says where the
+        // samples are, the result frame stands in.
+        for (config, with_source) in [(shipped.as_path(), false), (Path::new("/nonexistent/cell.toml"), true)] {
+            let dir = tempfile::tempdir().unwrap();
+            demo_run(dir.path(), config, with_source);
+            let set = load("run", dir.path()).unwrap();
+            assert!(set.grasps["sample_000005"].image.ends_with("trial_001/observation_result/image_left.png"));
+        }
+    }
 
     #[test]
     fn images_are_named_by_their_sample() {

@@ -20,6 +20,7 @@ mod down;
 mod holding_arm;
 mod live_view;
 mod plan;
+mod recorder;
 mod reload;
 mod runs;
 mod status;
@@ -54,6 +55,10 @@ enum Command {
         /// No live view on stdout (for services and tests; logs still go to stderr).
         #[arg(long)]
         quiet: bool,
+        /// Record the run for the Rerun viewer: camera, crop, fields, candidates, the
+        /// chosen grasp, both arms (docs/recording.md); `rerun FILE.rrd` opens it.
+        #[arg(long, value_name = "FILE.rrd")]
+        record: Option<PathBuf>,
     },
     /// Run N unfolding trials on the simulated cell (the embedded default: replay camera
     /// on the shared samples, the shipped models, simulated arms), print each step and
@@ -72,6 +77,10 @@ enum Command {
         /// The cloth item of these trials, as `cell eval summary` groups them.
         #[arg(long, default_value = "simulated_cloth")]
         item: String,
+        /// Record the run for the Rerun viewer: camera, crop, fields, candidates, the
+        /// chosen grasp, both arms, the trials' steps (docs/recording.md); `rerun FILE.rrd` opens it.
+        #[arg(long, value_name = "FILE.rrd")]
+        record: Option<PathBuf>,
     },
     /// A running cell takes its description again: validated here (an invalid value
     /// is named, the cell untouched), then every process but the torque loops restarts with it.
@@ -358,8 +367,8 @@ fn main() -> ExitCode {
     cell_process::init_logging("cell");
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Up { process, sim, quiet } => up::run(&process, sim, quiet),
-        Command::Demo { process, trials, json, runs_dir, item } => demo::run(&process, trials, json, &runs_dir, &item),
+        Command::Up { process, sim, quiet, record } => up::run(&process, sim, quiet, record.as_deref()),
+        Command::Demo { process, trials, json, runs_dir, item, record } => demo::run(&process, trials, json, &runs_dir, &item, record.as_deref()),
         Command::Down { name } => down::run(&name),
         Command::Reload { process } => reload::run(&process),
         Command::Status { name, json } => status::run(&name, json),

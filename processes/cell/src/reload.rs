@@ -20,7 +20,7 @@ pub fn run(args: &ProcessArgs) -> anyhow::Result<ExitCode> {
     let node = CellNode::create(&cell, &format!("reload-{}", std::process::id()))?;
     let supervisor = node.names().node("supervisor");
     anyhow::ensure!(
-        list_cell_nodes(&supervisor).iter().any(|n| n.name == supervisor && n.liveness == NodeLiveness::Alive),
+        list_cell_nodes(node.names()).iter().any(|n| n.name == supervisor && n.liveness == NodeLiveness::Alive),
         "no supervisor of cell `{cell}` is running"
     );
     let status = node.status_subscriber()?;

@@ -47,7 +47,7 @@ pub fn run(cell: &str, as_json: bool) -> anyhow::Result<ExitCode> {
             })
         })
         .collect();
-    let services: Vec<_> = list_cell_services(&node.names().prefix())
+    let services: Vec<_> = list_cell_services(node.names())
         .into_iter()
         .filter(|s| s.pattern == "publish_subscribe")
         .map(|s| {

@@ -44,6 +44,9 @@ const RESET_TIMEOUT: Duration = Duration::from_secs(30);
 const SIM_RESET_PROCESSES: [&str; 2] = ["torque_loop_left", "torque_loop_right"];
 /// Candidates of each list seen during the grasp step that the record keeps, best first.
 const RECORDED_CANDIDATES: usize = 8;
+/// Frames whose source the runner remembers: inference answers a frame within a
+/// few frame periods.
+const FRAME_SOURCES_KEPT: usize = 64;
 
 pub struct TrialRunner {
     thread: Option<JoinHandle<anyhow::Result<Vec<Value>>>>,
@@ -93,6 +96,9 @@ struct Seen {
     located: Option<Located>,
     /// The newest frame's pixels and geometry, copied only during the capture step.
     result: Option<ResultFrame>,
+    /// (sequence, source) of the latest frames: a candidate list names its frame by
+    /// sequence, the record by its source too (the replayed sample the grasp was on).
+    sources: std::collections::VecDeque<(u64, String)>,
 }
 
 /// A copy of one camera frame: the trial's result image.
@@ -153,7 +159,7 @@ fn run_trials(config: &CellConfig, ports: &Ports, trials: u32, run_dir: &std::pa
         let mut printed = 0;
         while !trial.is_done() && !stop.load(Ordering::Acquire) {
             observe(ports, config, &mut seen, *trial.state() == TrialState::Running(Step::Capture))?;
-            record_candidates(ports, &trial, &mut log)?;
+            record_candidates(ports, &trial, &seen.sources, &mut log)?;
             moves.tick(&seen.arms, &ports.commands);
             let now = clock::monotonic_ns();
             let o = Observations {
@@ -218,6 +224,12 @@ fn observe(ports: &Ports, config: &CellConfig, seen: &mut Seen, keep_pixels: boo
         if let Ok(view) = newest.view() {
             let h = view.header;
             seen.frame = Some(FrameSeen { sequence: h.header.sequence, stamp_monotonic_ns: h.header.stamp_monotonic_ns, source: h.source.as_str().to_owned() });
+            if seen.sources.back().is_none_or(|(sequence, _)| *sequence != h.header.sequence) {
+                if seen.sources.len() == FRAME_SOURCES_KEPT {
+                    seen.sources.pop_front();
+                }
+                seen.sources.push_back((h.header.sequence, h.source.as_str().to_owned()));
+            }
             if let Some((request, target, _)) = seen.locate.filter(|(_, _, after_ns)| h.header.stamp_monotonic_ns > *after_ns) {
                 let result = match &seen.arms[ArmId::Right.index()] {
                     Some(right) => {
@@ -245,7 +257,7 @@ fn observe(ports: &Ports, config: &CellConfig, seen: &mut Seen, keep_pixels: boo
 
 /// The candidate lists published while the trial's grasp step runs, into the record
 /// (the planner chooses from these); lists at other times are passed over.
-fn record_candidates(ports: &Ports, trial: &Trial, log: &mut RunLog) -> anyhow::Result<()> {
+fn record_candidates(ports: &Ports, trial: &Trial, sources: &std::collections::VecDeque<(u64, String)>, log: &mut RunLog) -> anyhow::Result<()> {
     let grasping = *trial.state() == TrialState::Running(Step::Grasp);
     while let Some(sample) = ports.candidates.receive().context("receiving grasp candidates")? {
         if !grasping {
@@ -277,6 +289,7 @@ fn record_candidates(ports: &Ports, trial: &Trial, log: &mut RunLog) -> anyhow::
             "event": "candidates",
             "trial": trial.trial_id(),
             "frame_sequence": list.frame_sequence,
+            "frame_source": sources.iter().find(|(sequence, _)| *sequence == list.frame_sequence).map(|(_, source)| source.as_str()),
             "count": list.as_slice().len(),
             "best": best,
         }))?;

@@ -3,9 +3,10 @@
 //! process table for `cell status`, and owns the holding arm's moves between
 //! grasp attempts ([`crate::holding_arm`], on the planner's request). `cell up`
 //! asks the planner for one grasp attempt at start; `cell demo` runs the same
-//! supervisor with the trial runner asking for one per trial instead.
+//! supervisor with the trial runner asking for one per trial instead. With
+//! `--record FILE.rrd` both also record the run for the Rerun viewer ([`crate::recorder`]).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -22,6 +23,7 @@ use cell_supervisor::{ProcessSpec, ProcessTable, SupervisionEvent, SupervisionTi
 
 use crate::holding_arm::HoldingArmService;
 use crate::live_view::LiveView;
+use crate::recorder::Recorder;
 
 /// How the supervisor runs.
 pub struct Supervision {
@@ -34,7 +36,7 @@ pub struct Supervision {
     pub stop: Option<Arc<AtomicBool>>,
 }
 
-pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCode> {
+pub fn run(args: &ProcessArgs, sim: bool, quiet: bool, record: Option<&Path>) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(
         sim,
         "`cell up` supervises the simulated cell: run `cell up --sim` (the real arms run under systemd, deploy/systemd/ and docs/robot_pc.md)"
@@ -45,7 +47,11 @@ pub fn run(args: &ProcessArgs, sim: bool, quiet: bool) -> anyhow::Result<ExitCod
     if !one_attempt {
         tracing::info!("trial.pick.enabled: the cloth starts on the table, so no grasp attempt at start (`cell demo` runs whole trials)");
     }
-    supervise(&loaded, &cell, args, &Supervision { quiet, one_attempt, stop: None })
+    let recorder = record.map(|path| Recorder::start(path, &loaded.config, &cell, "cell up")).transpose()?;
+    let result = supervise(&loaded, &cell, args, &Supervision { quiet, one_attempt, stop: None });
+    // The recording is closed once the cell is down, so it has the shutdown too.
+    drop(recorder);
+    result
 }
 
 /// The supervisor of the simulated cell described by `loaded`, until Ctrl-C,
@@ -63,12 +69,12 @@ pub fn supervise(loaded: &LoadedConfig, cell: &str, args: &ProcessArgs, options:
     let node = CellNode::create(&cell, "supervisor")?;
     let names = node.names().clone();
     let supervisor_node = names.node("supervisor");
-    let others = list_cell_nodes(&supervisor_node)
+    let others = list_cell_nodes(&names)
         .into_iter()
         .filter(|n| n.name == supervisor_node && n.liveness == NodeLiveness::Alive && n.pid != Some(std::process::id() as i32))
         .count();
     anyhow::ensure!(others == 0, "a supervisor of cell `{cell}` is already running (`cell down --name {cell}` stops it)");
-    let cleaned = cleanup_dead_nodes(&names.prefix());
+    let cleaned = cleanup_dead_nodes(&names);
     if cleaned > 0 {
         tracing::info!(cleaned, "removed dead nodes left by an earlier run");
     }
@@ -146,7 +152,7 @@ pub fn supervise(loaded: &LoadedConfig, cell: &str, args: &ProcessArgs, options:
                 log_event(&event);
                 if matches!(event, SupervisionEvent::Exited { .. }) {
                     // Before the restart, so the new instance never meets stale ports.
-                    cleanup_dead_nodes(&names.prefix());
+                    cleanup_dead_nodes(&names);
                 }
             }
             // A planner that (re)connects gets the request from the history; iceoryx2
@@ -180,7 +186,7 @@ pub fn supervise(loaded: &LoadedConfig, cell: &str, args: &ProcessArgs, options:
     drop(holding_arm);
     drop(first_attempt);
     table.shutdown();
-    cleanup_dead_nodes(&names.prefix());
+    cleanup_dead_nodes(&names);
     tracing::info!("cell down");
     Ok(ExitCode::SUCCESS)
 }

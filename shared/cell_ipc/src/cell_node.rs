@@ -75,10 +75,14 @@ impl CellNode {
             name: node_name.clone(),
             reason: format!("{e:?}"),
         })?;
+        crate::cell_root::prepare_cell_root(&names, &node_name)?;
+        let config = crate::cell_root::cell_config(&names)?;
         let node = NodeBuilder::new()
             .name(&name)
+            .config(&config)
             .create::<ipc::Service>()
-            .map_err(|e| IpcError::Node { node: node_name, reason: format!("{e:?}{}", access_hint()) })?;
+            .map_err(|e| IpcError::Node { node: node_name, reason: format!("{e:?}") })?;
+        crate::cell_root::tighten_node_counter(&names);
         Ok(Self { node, names })
     }
 
@@ -421,18 +425,3 @@ fn port_error(service: &str, operation: &'static str, e: impl Debug) -> IpcError
     IpcError::Service { service: service.into(), operation, reason: format!("{e:?}") }
 }
 
-/// Why a node may not be created when the cell's iceoryx2 files belong to another
-/// user (they are the cell user's only: directories 0750, segments 0600), or "".
-fn access_hint() -> String {
-    use std::os::unix::fs::MetadataExt;
-    use iceoryx2::prelude::SemanticString;
-    let root = String::from_utf8_lossy(iceoryx2::config::Config::global_config().global.root_path().as_bytes()).into_owned();
-    let root = std::path::Path::new(&root);
-    let Ok(meta) = std::fs::metadata(root) else { return String::new() };
-    // SAFETY: geteuid has no preconditions.
-    let uid = unsafe { libc::geteuid() };
-    if meta.uid() == uid || uid == 0 {
-        return String::new();
-    }
-    format!(" ({} belongs to uid {} with mode {:o}; the cell's iceoryx2 files are its user's only: run as that user)", root.display(), meta.uid(), meta.mode() & 0o777)
-}

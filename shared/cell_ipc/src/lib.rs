@@ -3,6 +3,7 @@
 //! (`frame_publisher`, `health_subscriber`), never by string.
 
 mod cell_node;
+mod cell_root;
 mod error;
 mod frame_io;
 mod health_reporter;
@@ -16,6 +17,7 @@ pub use cell_node::{
     GripperCommandSubscriber, TrajectoryPublisher, TrajectorySubscriber, CellNode, ControlListener, ControlNotifier, FieldsPublisher, FieldsSubscriber, FramePublisher, FrameSubscriber, HealthPublisher,
     HealthSubscriber, StatusPublisher, StatusSubscriber, TrialCommandPublisher, TrialCommandSubscriber, GraspStatusPublisher, GraspStatusSubscriber,
 };
+pub use cell_root::{cell_config, cell_file_prefix, cell_root, ROOT_BASE};
 pub use error::IpcError;
 pub use frame_io::{drain_frames, publish_frame, receive_newest_frame, NewestFrame};
 pub use health_reporter::{HealthCounters, HealthReporter};

@@ -1,3 +1,4 @@
+use cell_contract::ServiceNames;
 use iceoryx2::prelude::*;
 use iceoryx2::service::static_config::messaging_pattern::MessagingPattern as StaticPattern;
 
@@ -9,13 +10,21 @@ pub struct ServiceEntry {
     pub nodes: usize,
 }
 
-/// Services whose name starts with `prefix`. Port counts need the payload type,
-/// so they come from [`crate::CellNode::port_counts`].
-pub fn list_cell_services(prefix: &str) -> Vec<ServiceEntry> {
+/// The cell's services (`<cell>/…`). Port counts need the payload type, so they
+/// come from [`crate::CellNode::port_counts`].
+pub fn list_cell_services(names: &ServiceNames) -> Vec<ServiceEntry> {
+    let prefix = names.prefix();
     let mut entries = Vec::new();
-    let result = ipc::Service::list(Config::global_config(), |details| {
+    let config = match crate::cell_root::cell_config(names) {
+        Ok(c) => c,
+        Err(e) => {
+            tracing::warn!(error = %e, "listing iceoryx2 services failed");
+            return entries;
+        }
+    };
+    let result = ipc::Service::list(&config, |details| {
         let name = details.static_details.name().to_string();
-        if name.starts_with(prefix) {
+        if name.starts_with(&prefix) {
             let pattern = match details.static_details.messaging_pattern() {
                 StaticPattern::PublishSubscribe(_) => "publish_subscribe",
                 StaticPattern::Event(_) => "event",

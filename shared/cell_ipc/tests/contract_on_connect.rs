@@ -9,10 +9,16 @@ fn cell(tag: &str) -> String {
     format!("ipc{tag}{}", std::process::id())
 }
 
+/// A node of the cell `name` as any iceoryx2 program would make it: the cell's root and prefix.
+fn plain_node(name: &str) -> Node<ipc::Service> {
+    let config = cell_ipc::cell_config(&cell_contract::ServiceNames::new(name).unwrap()).unwrap();
+    NodeBuilder::new().config(&config).create::<ipc::Service>().unwrap()
+}
+
 #[test]
 fn a_service_of_another_contract_version_is_refused_with_a_clear_error() {
     let name = cell("ver");
-    let old = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let old = plain_node(&name);
     let key = AttributeKey::try_from(CONTRACT_VERSION_ATTRIBUTE).unwrap();
     let value = AttributeValue::try_from("999").unwrap();
     let _service = old
@@ -33,7 +39,7 @@ fn a_service_of_another_contract_version_is_refused_with_a_clear_error() {
 #[test]
 fn a_service_with_another_payload_type_is_refused_with_a_clear_error() {
     let name = cell("type");
-    let old = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let old = plain_node(&name);
     let _service = old
         .service_builder(&format!("{name}/health").as_str().try_into().unwrap())
         .publish_subscribe::<u64>()

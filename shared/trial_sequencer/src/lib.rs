@@ -14,5 +14,5 @@ mod trial;
 
 pub use arm_requests::{LocateTarget, Located, LocatedGrasp, MotionReport, MotionState, MoveGoal};
 pub use arms_to_rest::{ArmsToRest, RestCommand};
-pub use run_log::RunLog;
+pub use run_log::{RecordObserver, RunLog};
 pub use trial::{Action, FrameSeen, Observations, Step, StepReport, StepTimeouts, Trial, TrialState};

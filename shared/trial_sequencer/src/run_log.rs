@@ -5,16 +5,26 @@ use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Sees every record as it is appended (`cell demo --record`'s recorder); it runs on
+/// the appending thread, so it must not block.
+pub type RecordObserver = Box<dyn FnMut(&serde_json::Value) + Send>;
+
 pub struct RunLog {
     path: PathBuf,
     file: File,
+    observer: Option<RecordObserver>,
 }
 
 impl RunLog {
     /// Opens (creating) `path` for appending.
     pub fn open(path: &Path) -> std::io::Result<RunLog> {
         let file = OpenOptions::new().create(true).append(true).open(path)?;
-        Ok(RunLog { path: path.to_path_buf(), file })
+        Ok(RunLog { path: path.to_path_buf(), file, observer: None })
+    }
+
+    /// Hands each record, once written, to `observer` too.
+    pub fn observe(&mut self, observer: RecordObserver) {
+        self.observer = Some(observer);
     }
 
     pub fn path(&self) -> &Path {
@@ -31,7 +41,11 @@ impl RunLog {
         let mut line = serde_json::to_vec(&record)?;
         line.push(b'\n');
         self.file.write_all(&line)?;
-        self.file.sync_data()
+        self.file.sync_data()?;
+        if let Some(observer) = self.observer.as_mut() {
+            observer(&record);
+        }
+        Ok(())
     }
 
     /// Every record of a run log, in order; a torn last line (a crash mid-write) is
@@ -43,5 +57,24 @@ impl RunLog {
             .filter(|(_, l)| !l.trim().is_empty())
             .map(|(i, l)| serde_json::from_str(l).map_err(|e| format!("{}:{}: not a JSON record: {e}", path.display(), i + 1)))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_observer_sees_each_record_as_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trials.jsonl");
+        let mut log = RunLog::open(&path).unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        log.observe(Box::new(move |r| tx.send(r.clone()).unwrap()));
+        log.append(&serde_json::json!({ "event": "step_start", "step": "grasp" })).unwrap();
+        let seen = rx.try_recv().unwrap();
+        assert_eq!(seen["step"], "grasp");
+        assert!(seen["unix_ms"].as_u64().is_some());
+        assert_eq!(RunLog::read(&path).unwrap(), vec![seen]);
     }
 }
