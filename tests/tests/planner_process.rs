@@ -179,7 +179,17 @@ fn the_shipped_cell_executes_a_grasp_the_model_detected() {
     let g = cell_contract::transform_conversion::transform_to_isometry(&chosen.world_from_grasp.column_major);
     let target = g.translation.vector + g.rotation * Vector3::new(0.0, 0.0, cfg.planner.grasp_depth_m);
     let error = (tcp.translation.vector - target).norm();
-    assert!(error < 0.005, "TCP {error:.4} m from the chosen detected grasp");
+    let reference = cfg.arms.right.base.to_isometry() * fr3_model::tcp_pose(&end.q_desired);
+    let lag = (0..7).map(|j| (end.q[j] - end.q_desired[j]).abs()).fold(0.0, f64::max);
+    assert!(
+        error < 0.005,
+        "TCP {error:.4} m from the chosen detected grasp; the reference is {:.4} m from it, the joints at most {lag:.4} rad from the reference; \
+         q {:?}, q_desired {:?}, external force {:?} N",
+        (reference.translation.vector - target).norm(),
+        end.q,
+        end.q_desired,
+        end.force_tcp_n
+    );
 }
 
 /// The shipped description with inference off (the replay camera stays on), in `dir`.

@@ -81,7 +81,12 @@ pub fn ik_solutions(o_t_ee: &Matrix4<f64>, q7: f64, q_actual: &Joints) -> IkSolu
     let v6_62 = r6.transpose() * (-v26);
     let rho6 = v6_62.x.hypot(v6_62.y);
     let phi6 = v6_62.y.atan2(v6_62.x);
-    let sin_theta6 = (d26 / rho6).clamp(-1.0, 1.0);
+    // |sin theta6| > 1: the wrist cannot reach p2 for this q7 (the reference's asin
+    // gives NaN). Clamping would return a configuration that misses the pose.
+    let sin_theta6 = d26 / rho6;
+    if !(sin_theta6.abs() <= 1.0) {
+        return out;
+    }
     let theta6 = sin_theta6.asin();
     let mut q6 = [std::f64::consts::PI - theta6 - phi6, theta6 - phi6];
     // Their sines and cosines from those of theta6 and phi6 (2 pi shifts below

@@ -143,3 +143,18 @@ fn ten_thousand_round_trips_return_the_source_to_1e_9() {
     }
     eprintln!("worst round-trip error: {worst:e} rad; {near_singular} samples within 0.5 mrad of the elbow singularity, worst {worst_near_singular:e} rad");
 }
+
+#[test]
+fn every_solution_of_the_q7_sweep_reproduces_the_pose() {
+    // Most q7 of a sweep cannot reach a given pose: each of those must give no
+    // solution, never a configuration that only comes close.
+    let mut rng = SplitMix64::new(7);
+    for _ in 0..200 {
+        let q = random_q(&mut rng);
+        let target = pose(&q);
+        fr3_model::ik_sweep(&target, 0.01, &q, |s| {
+            let err = (pose(&s) - target).abs().max();
+            assert!(err < 1e-9, "q7 = {}: solution {s:?} misses the pose of {q:?} by {err}", s[6]);
+        });
+    }
+}
