@@ -10,7 +10,7 @@ use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rerun::{Capsules3D, LineStrips3D, RecordingStream, Scalars, SeriesLines, TransformAxes3D};
 
 use crate::entity_paths::{arm_base, arm_capsules, arm_force, arm_gripper, arm_joints, arm_links, arm_tcp};
-use crate::poses::{contract_transform, isometry_transform, quaternion};
+use crate::poses::{contract_transform, f32_vector, isometry_transform, quaternion};
 use crate::RecordingError;
 
 const LINKS: [u8; 4] = [230, 230, 230, 255];
@@ -19,10 +19,7 @@ const CAPSULES: [u8; 4] = [150, 160, 175, 255];
 /// Points of the chain: the base, joint frames 1..7, the flange and the TCP.
 pub fn link_chain(q: &[f64; 7]) -> Vec<[f32; 3]> {
     let poses = forward_kinematics(q);
-    let point = |p: &Isometry3<f64>| {
-        let t = p.translation.vector;
-        [t.x as f32, t.y as f32, t.z as f32]
-    };
+    let point = |p: &Isometry3<f64>| f32_vector(&p.translation.vector);
     std::iter::once([0.0; 3])
         .chain(poses.links.iter().map(point))
         .chain([point(&poses.flange), point(&poses.tcp)])

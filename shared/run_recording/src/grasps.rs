@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use rerun::{Arrows3D, Points2D, Points3D, RecordingStream, TransformAxes3D};
 
 use crate::entity_paths::{CAMERA_CANDIDATES, CANDIDATES, CANDIDATE_AXES, CHOSEN_GRASP};
-use crate::poses::contract_transform;
+use crate::poses::{contract_transform, f32_vector};
 use crate::RecordingError;
 
 /// Length of the drawn approach axis (gripper z) and closing axis (gripper x), metres.
@@ -28,10 +28,6 @@ pub struct DrawnCandidate {
     pub label: String,
 }
 
-fn f32s(v: Vector3<f64>) -> [f32; 3] {
-    [v.x as f32, v.y as f32, v.z as f32]
-}
-
 /// The candidates of a list, best first, with pixels on an image logged at 1/`camera_factor`.
 pub fn drawn_candidates(list: &GraspCandidates, camera_factor: u32) -> Vec<DrawnCandidate> {
     let s = camera_factor.max(1) as f64;
@@ -41,9 +37,9 @@ pub fn drawn_candidates(list: &GraspCandidates, camera_factor: u32) -> Vec<Drawn
         .map(|(rank, c)| {
             let pose = transform_to_isometry(&c.world_from_grasp.column_major);
             DrawnCandidate {
-                position: f32s(pose.translation.vector),
-                approach: f32s(pose.rotation * Vector3::z() * APPROACH_AXIS_M),
-                closing: f32s(pose.rotation * Vector3::x() * CLOSING_AXIS_M),
+                position: f32_vector(&pose.translation.vector),
+                approach: f32_vector(&(pose.rotation * Vector3::z() * APPROACH_AXIS_M)),
+                closing: f32_vector(&(pose.rotation * Vector3::x() * CLOSING_AXIS_M)),
                 pixel: [(c.pixel[0] / s) as f32, (c.pixel[1] / s) as f32],
                 label: format!("#{rank} {:.3}", c.confidence),
             }
