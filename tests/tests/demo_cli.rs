@@ -168,7 +168,8 @@ fn kill_mid_grasp(process: &str) {
     let runs = tempfile::tempdir().unwrap();
     let cell = unique_cell("demokill");
     // Straight to the grasp step (no steps i-ii): the kill lands in the model's and the planner's step.
-    let config = cell_system_tests::shipped_config(runs.path(), cell_system_tests::replay_camera);
+    // A test of the kill, not of the lost-command reflex: VM stalls are tolerated.
+    let config = cell_system_tests::shipped_config(runs.path(), |t| cell_system_tests::tolerate_vm_stalls(cell_system_tests::replay_camera(t)));
     let mut demo = Command::new(bin("cell"))
         .args(["demo", "--trials", "1", "--json", "--name", &cell, "--config", config.to_str().unwrap(), "--runs-dir", runs.path().to_str().unwrap()])
         .stdout(Stdio::piped())
@@ -181,7 +182,13 @@ fn kill_mid_grasp(process: &str) {
     // Once the grasp step has begun, kill -9 the process.
     let start = Instant::now();
     while !records(&run_dir).iter().any(|r| r["event"] == "step_start" && r["step"] == "grasp") {
-        assert!(start.elapsed() < Duration::from_secs(90), "the grasp step never began");
+        let so_far = records(&run_dir);
+        let ended = so_far.iter().any(|r| r["event"] == "trial_end");
+        let exited = demo.try_wait().unwrap();
+        assert!(
+            !ended && exited.is_none() && start.elapsed() < Duration::from_secs(90),
+            "the grasp step never began (demo exit: {exited:?}); the record: {so_far:?}"
+        );
         std::thread::sleep(Duration::from_millis(50));
     }
     let before = records(&run_dir);
