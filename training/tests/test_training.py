@@ -43,6 +43,7 @@ def test_training_lowers_the_loss_resumes_and_exports_with_parity(sample_copy, t
     assert written["outputs"][0]["channels"][:4] == ["C_sin", "C_cos", "R", "S"]
     assert written["inputs"][0]["shape"] == [1, 3, 64, 64]
     assert written["metrics"] == {"f1_20px": 0.5} and written["variant"] == "6dof"
+    assert written["training"]["direction_loss"] == "balanced"
     model, config = load_model(run / "final.pt")
     assert config["size"] == [64, 64] and config["examples"] == 1
 
