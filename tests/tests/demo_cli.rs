@@ -181,8 +181,11 @@ fn kill_mid_grasp(process: &str) {
     let run_dir = PathBuf::from(first.rsplit("run directory ").next().unwrap());
     // Once the grasp step has begun, kill -9 the process.
     let start = Instant::now();
-    while !records(&run_dir).iter().any(|r| r["event"] == "step_start" && r["step"] == "grasp") {
+    let before = loop {
         let so_far = records(&run_dir);
+        if so_far.iter().any(|r| r["event"] == "step_start" && r["step"] == "grasp") {
+            break so_far;
+        }
         let ended = so_far.iter().any(|r| r["event"] == "trial_end");
         let exited = demo.try_wait().unwrap();
         assert!(
@@ -190,8 +193,7 @@ fn kill_mid_grasp(process: &str) {
             "the grasp step never began (demo exit: {exited:?}); the record: {so_far:?}"
         );
         std::thread::sleep(Duration::from_millis(50));
-    }
-    let before = records(&run_dir);
+    };
     let status = Command::new(bin("cell")).args(["status", "--name", &cell, "--json"]).output().unwrap();
     let status: Value = serde_json::from_slice(&status.stdout).unwrap();
     let pid = status["processes"].as_array().unwrap().iter().find(|p| p["name"] == process).unwrap()["pid"].as_u64().unwrap();

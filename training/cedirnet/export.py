@@ -54,7 +54,7 @@ def export_dense(checkpoint: Path, out: Path, metrics: dict | None = None, comma
         ],
         "outputs": [{"name": "fields", "shape": [1, len(model.channels), h, w], "dtype": "float32", "channels": model.channels}],
         "training": {k: config[k] for k in ("command", "data", "format", "examples", "iterations", "batch", "lr", "seed", "argv")}
-        | {k: config[k] for k in ("direction_loss",) if k in config}
+        | ({"direction_loss": config["direction_loss"]} if "direction_loss" in config else {})  # older checkpoints lack it
         | {"checkpoint_iteration": torch.load(checkpoint, map_location="cpu", weights_only=False)["iteration"]},
         "metrics": metrics,
         "parity_max_abs_diff": difference,
